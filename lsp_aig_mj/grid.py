@@ -64,7 +64,9 @@ def in_bounds(rc: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return (rc[..., 0] >= 0) & (rc[..., 0] < shape[0]) & (rc[..., 1] >= 0) & (rc[..., 1] < shape[1])
 
 
-def inflate(obstacles: np.ndarray, radius_m: float, resolution_m: float = RESOLUTION_M) -> np.ndarray:
+def inflate(
+    obstacles: np.ndarray, radius_m: float, resolution_m: float = RESOLUTION_M
+) -> np.ndarray:
     """Cells within ``radius_m`` of an obstacle cell centre (the obstacles included)."""
     if radius_m <= 0 or not obstacles.any():
         return obstacles.astype(bool).copy()

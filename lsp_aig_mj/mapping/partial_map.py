@@ -104,6 +104,9 @@ class PartialMap:
             fcells = xy_to_cell(scan.floor_xy_m, res)
             ok = in_bounds(fcells, shape) & (scan.floor_class != WALL) & (scan.floor_class >= 0)
             fcells, fcls = fcells[ok], scan.floor_class[ok]
+            # A point exactly on a patch edge can round into the wall cell next to it.
+            on_floor = self.occupancy[fcells[:, 0], fcells[:, 1]] != OCCUPIED
+            fcells, fcls = fcells[on_floor], fcls[on_floor]
             changed |= self._set(fcells, FREE, only_unknown=True)
             changed |= self._set_class(fcells, fcls)
         if changed:
@@ -131,12 +134,16 @@ class PartialMap:
         self.semantic[r[sel], c[sel]] = classes[sel]
         return True
 
-    def reveal(self, mask: np.ndarray, known_occupancy: np.ndarray, known_semantic: np.ndarray) -> bool:
+    def reveal(
+        self, mask: np.ndarray, known_occupancy: np.ndarray, known_semantic: np.ndarray
+    ) -> bool:
         """Copy the known map into the cells of ``mask`` (the map room shows the whole map)."""
         occ = np.where(known_occupancy, OCCUPIED, FREE).astype(np.int8)
         new_occ = np.where(mask, occ, self.occupancy)
         new_sem = np.where(mask, known_semantic.astype(np.int8), self.semantic)
-        changed = not (np.array_equal(new_occ, self.occupancy) and np.array_equal(new_sem, self.semantic))
+        changed = not (
+            np.array_equal(new_occ, self.occupancy) and np.array_equal(new_sem, self.semantic)
+        )
         if changed:
             self.occupancy, self.semantic = new_occ, new_sem
             self.version += 1

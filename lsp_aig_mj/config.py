@@ -1,0 +1,189 @@
+"""Scenario schema (pydantic), YAML loading and ``--set`` overrides.
+
+Every tunable of a trial lives here, so a scenario file says everything a run
+did. Unknown keys are refused at every level; errors become one
+:class:`ConfigError` line naming the file and the field.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+
+class ConfigError(ValueError):
+    """Bad scenario input; ``str()`` is the one line to show the user."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class EnvironmentConfig(_Strict):
+    name: Literal["jint", "ring", "parallel"]
+    params: dict[str, float | int | str | bool] = Field(default_factory=dict)
+
+
+class SeedsConfig(_Strict):
+    """Seed ranges ``[start, stop)``; training and evaluation ranges must not overlap."""
+
+    run: list[int] = Field(default_factory=lambda: [0])
+    train: tuple[int, int] = (0, 200)
+    eval: tuple[int, int] = (10_000, 10_100)
+
+    @model_validator(mode="after")
+    def _check(self) -> SeedsConfig:
+        for name in ("train", "eval"):
+            a, b = getattr(self, name)
+            if a < 0 or b <= a:
+                raise ValueError(f"{name}: expected 0 <= start < stop, got [{a}, {b})")
+        if any(s < 0 for s in self.run):
+            raise ValueError("run: seeds must be >= 0")
+        (a, b), (c, d) = self.train, self.eval
+        if a < d and c < b:
+            raise ValueError("train and eval seed ranges overlap")
+        return self
+
+
+class RobotConfig(_Strict):
+    """Differential-drive robot: a cylinder chassis, two driven wheels, two casters."""
+
+    radius_m: float = Field(0.22, gt=0)
+    wheel_base_m: float = Field(0.34, gt=0)
+    wheel_radius_m: float = Field(0.06, gt=0)
+    mass_kg: float = Field(6.0, gt=0)
+    max_speed_mps: float = Field(1.0, gt=0)
+    max_omega_radps: float = Field(2.0, gt=0)
+    wheel_kv: float = Field(2.0, gt=0, description="velocity actuator gain (N m s/rad)")
+
+
+class LidarConfig(_Strict):
+    """Semantic lidar: a horizontal ring for range + class, downward rings for floor class."""
+
+    num_beams: int = Field(360, gt=0)
+    fov_deg: float = Field(360.0, gt=0, le=360)
+    range_m: float = Field(12.0, gt=0)
+    height_m: float = Field(0.3, gt=0)
+    floor_rings: int = Field(12, ge=0)
+    floor_beams: int = Field(120, gt=0)
+    floor_min_m: float = Field(0.4, gt=0)
+    floor_max_m: float = Field(8.0, gt=0)
+    noise_std_m: float = Field(0.0, ge=0)
+
+
+class RatesConfig(_Strict):
+    physics_dt_s: float = Field(0.002, gt=0)
+    control_hz: float = Field(20.0, gt=0)
+    lidar_hz: float = Field(10.0, gt=0)
+    replan_hz: float = Field(2.0, gt=0)
+
+
+class PlanningConfig(_Strict):
+    inflation_m: float = Field(0.75, ge=0)
+    min_frontier_size_m: float = Field(0.8, ge=0)
+    max_frontiers: int = Field(8, gt=0, le=14)
+
+
+class PlannerConfig(_Strict):
+    name: str = "naive"
+    models: dict[str, str] = Field(default_factory=dict)
+
+
+class ControllerConfig(_Strict):
+    desired_speed_mps: float = Field(0.8, gt=0)
+    lookahead_time_s: float = Field(1.5, gt=0)
+    min_lookahead_m: float = Field(0.3, gt=0)
+    max_lookahead_m: float = Field(0.9, gt=0)
+    rotate_to_heading_rad: float = Field(0.785, gt=0)
+    goal_tolerance_m: float = Field(0.6, gt=0)
+    stuck_window_s: float = Field(6.0, gt=0)
+    stuck_progress_m: float = Field(0.25, gt=0)
+    max_recoveries: int = Field(6, ge=0)
+
+
+class LimitsConfig(_Strict):
+    max_sim_time_s: float = Field(900.0, gt=0)
+
+
+class LoggingConfig(_Strict):
+    enabled: bool = True
+    map_rate_hz: float = Field(1.0, gt=0)
+    pose_rate_hz: float = Field(10.0, gt=0)
+    scan_rate_hz: float = Field(5.0, gt=0)
+    trajectory_rate_hz: float = Field(1.0, gt=0)
+
+
+class RenderConfig(_Strict):
+    enabled: bool = False
+    backend: Literal["egl", "osmesa"] = "egl"
+    rate_hz: float = Field(0.5, gt=0)
+    width: int = Field(480, gt=0)
+    height: int = Field(480, gt=0)
+    video: bool = False
+
+
+class Scenario(_Strict):
+    name: str
+    environment: EnvironmentConfig
+    seeds: SeedsConfig = SeedsConfig()
+    planner: PlannerConfig = PlannerConfig()
+    robot: RobotConfig = RobotConfig()
+    lidar: LidarConfig = LidarConfig()
+    rates: RatesConfig = RatesConfig()
+    planning: PlanningConfig = PlanningConfig()
+    controller: ControllerConfig = ControllerConfig()
+    limits: LimitsConfig = LimitsConfig()
+    logging: LoggingConfig = LoggingConfig()
+    render: RenderConfig = RenderConfig()
+
+
+def _first_error(err: ValidationError) -> str:
+    e = err.errors()[0]
+    field = ".".join(str(p) for p in e["loc"]) or "(top level)"
+    return f"{field}: {e['msg']}"
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    """Apply ``key.sub=value`` strings (values parsed as YAML scalars) to a nested dict."""
+    for item in overrides:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected key.sub=value")
+        key, raw = item.split("=", 1)
+        node = data
+        parts = key.strip().split(".")
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"--set {key}: {part} is not a mapping")
+        node[parts[-1]] = yaml.safe_load(raw)
+    return data
+
+
+def scenario_from_dict(data: object, source: str = "<scenario>") -> Scenario:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{source}: expected a mapping at the top level")
+    try:
+        return Scenario.model_validate(data)
+    except ValidationError as err:
+        raise ConfigError(f"{source}: {_first_error(err)}") from None
+
+
+def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
+    """Read, override and validate a scenario file; raises :class:`ConfigError`."""
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read ({err.strerror})") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark else ""
+        raise ConfigError(f"{path}: malformed YAML{where}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    if overrides:
+        data = apply_overrides(data, overrides)
+    return scenario_from_dict(data, str(path))
