@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+import pytest
 
 from lsp_aig_mj.config import LidarConfig
 from lsp_aig_mj.grid import WALL, xy_to_cell
 from lsp_aig_mj.sim import Pose2D, Sim, arena_geom_counts, build_arena, world_to_mjcf_xml
 from lsp_aig_mj.sim.arena import merge_rectangles
+from lsp_aig_mj.sim.robot import wheel_speeds_radps
 
 
 def test_merge_rectangles_is_exact_and_small() -> None:
@@ -93,3 +95,10 @@ def test_lidar_noise_is_optional_and_seeded(box_world) -> None:
     hit = np.isfinite(quiet)
     assert np.array_equal(hit, np.isfinite(a.ranges_m))
     assert 0.03 < np.std(a.ranges_m[hit] - quiet[hit]) < 0.07
+
+
+def test_wheel_speeds_hand_computed():
+    left, right = wheel_speeds_radps(0.5, 1.0, wheel_base_m=0.4, wheel_radius_m=0.1)
+    assert left == pytest.approx((0.5 - 0.2) / 0.1)
+    assert right == pytest.approx((0.5 + 0.2) / 0.1)
+    assert wheel_speeds_radps(0.0, 0.0, 0.4, 0.1) == (0.0, 0.0)

@@ -1,0 +1,252 @@
+"""Planner interface, the Plan a planner returns, the planner registry, shared path code.
+
+Every planner maps ``(PartialMap, robot_xy_m, goal_xy_m)`` to a :class:`Plan`
+deterministically. Planners keep a :class:`FrontierTracker`, so frontier ids
+are stable across the replans of one trial; call :meth:`Planner.reset` at the
+start of every trial.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from lsp_aig_mj.grid import RESOLUTION_M, UNKNOWN, cell_to_xy, path_length_cells, xy_to_cell
+from lsp_aig_mj.mapping.partial_map import PartialMap
+from lsp_aig_mj.planning.distances import DEFAULT_INFLATION_M, attach_cell
+from lsp_aig_mj.planning.frontiers import (
+    DEFAULT_MATCH_DISTANCE_M,
+    DEFAULT_MIN_FRONTIER_SIZE_M,
+    Frontier,
+    FrontierTracker,
+    detect_frontiers,
+    frontier_id_map,
+)
+
+_LOS_MAX_AHEAD = 40
+"""Longest shortcut, in path cells, that :func:`simplify_path_cells` tries."""
+_LOS_SAMPLES_PER_CELL = 4
+
+
+@dataclass(eq=False)
+class Plan:
+    """What a planner decided at one replan.
+
+    ``path_xy_m`` runs from the robot's position to ``target_xy_m`` (empty when
+    planning failed; ``reason`` then says why). ``chosen_frontier_id`` is the
+    tracked id of the frontier the plan goes through (``None`` when it stays in
+    known space or no path exists). ``goal_in_known_space`` is True when the
+    path reaches the goal through observed cells only. ``cost_m`` is the
+    planner's own estimate of the cost to go (path length for naive/known,
+    expected cost for LSP). ``frontier_values`` holds per-frontier debug
+    numbers keyed by frontier id (e.g. ``size_m``, ``p_success``).
+    """
+
+    path_xy_m: np.ndarray
+    target_xy_m: np.ndarray | None
+    chosen_frontier_id: int | None
+    goal_in_known_space: bool
+    cost_m: float
+    frontiers: list[Frontier] = field(default_factory=list)
+    frontier_values: dict[int, dict[str, float]] = field(default_factory=dict)
+    reason: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return len(self.path_xy_m) > 0
+
+    @property
+    def path_length_m(self) -> float:
+        if len(self.path_xy_m) < 2:
+            return 0.0
+        return float(np.linalg.norm(np.diff(self.path_xy_m, axis=0), axis=1).sum())
+
+
+class Planner(ABC):
+    """Base of all planners: frontier detection + tracking, set-aside frontiers."""
+
+    name: ClassVar[str] = ""
+
+    def __init__(
+        self,
+        resolution_m: float = RESOLUTION_M,
+        inflation_m: float = DEFAULT_INFLATION_M,
+        min_frontier_size_m: float = DEFAULT_MIN_FRONTIER_SIZE_M,
+        match_distance_m: float = DEFAULT_MATCH_DISTANCE_M,
+    ):
+        self.resolution_m = float(resolution_m)
+        self.inflation_m = float(inflation_m)
+        self.min_frontier_size_m = float(min_frontier_size_m)
+        self.tracker = FrontierTracker(match_distance_m, self.resolution_m)
+        self.set_aside_ids: set[int] = set()
+
+    def reset(self) -> None:
+        """Forget everything from the previous trial."""
+        self.tracker.reset()
+        self.set_aside_ids = set()
+
+    def set_aside(self, frontier_ids: Iterable[int]) -> None:
+        """Avoid these frontiers in later plans (after a recovery); others stay usable."""
+        self.set_aside_ids |= {int(i) for i in frontier_ids}
+
+    @abstractmethod
+    def plan(self, partial_map: PartialMap, robot_xy_m: np.ndarray, goal_xy_m: np.ndarray) -> Plan:
+        """Plan from the robot to the goal on the robot's partial map."""
+
+    def tracked_frontiers(self, partial_map: PartialMap) -> list[Frontier]:
+        """Frontiers of the partial map with ids carried over from the last call."""
+        found = detect_frontiers(
+            partial_map.occupancy, partial_map.resolution_m, self.min_frontier_size_m
+        )
+        return self.tracker.update(found)
+
+    def failed(self, frontiers: list[Frontier], reason: str) -> Plan:
+        """An empty plan that says why."""
+        return Plan(np.zeros((0, 2)), None, None, False, np.inf, frontiers, {}, reason)
+
+
+PLANNERS: dict[str, type[Planner]] = {}
+"""Planner classes by name (filled by :func:`register_planner`)."""
+
+
+def register_planner(name: str):
+    """Class decorator: make a planner available to :func:`make_planner` as ``name``."""
+
+    def wrap(cls: type[Planner]) -> type[Planner]:
+        cls.name = name
+        PLANNERS[name] = cls
+        return cls
+
+    return wrap
+
+
+def make_planner(name: str, **params) -> Planner:
+    """Build a registered planner; ``ValueError`` naming the known ones otherwise."""
+    if name not in PLANNERS:
+        raise ValueError(f"unknown planner {name!r}; known planners: {', '.join(sorted(PLANNERS))}")
+    return PLANNERS[name](**params)
+
+
+# ---------------------------------------------------------------- shared path code
+
+
+def grid_path_cells(
+    traversable: np.ndarray,
+    passable: np.ndarray,
+    start_rc: tuple[int, int],
+    goal_rc: tuple[int, int],
+) -> tuple[np.ndarray, str]:
+    """Shortest 8-connected path ``(n, 2)`` from start to goal over ``traversable``.
+
+    Start and goal are attached to the nearest traversable cell when they are
+    not traversable themselves (the path then begins/ends with the original
+    cell). Returns an empty path and a reason when there is none.
+    """
+    start = attach_cell(traversable, passable, start_rc)
+    if start is None:
+        return np.zeros((0, 2), np.int64), "robot is not near traversable space"
+    goal = attach_cell(traversable, passable, goal_rc)
+    if goal is None:
+        return np.zeros((0, 2), np.int64), "goal is not near traversable space"
+    mcp = MCP_Geometric(np.where(traversable, 1.0, np.inf), fully_connected=True)
+    cum, _ = mcp.find_costs([start[0]], [goal[0]])
+    if not np.isfinite(cum[goal[0]]):
+        return np.zeros((0, 2), np.int64), "no path from robot to goal"
+    cells = np.asarray(mcp.traceback(goal[0]), dtype=np.int64)
+    return with_endpoints(cells, start_rc, goal_rc), ""
+
+
+def with_endpoints(cells: np.ndarray, start_rc: tuple, goal_rc: tuple) -> np.ndarray:
+    """``cells`` with ``start_rc`` prepended / ``goal_rc`` appended when they differ."""
+    parts = [cells]
+    if tuple(cells[0]) != tuple(start_rc):
+        parts.insert(0, np.array([start_rc], np.int64))
+    if tuple(cells[-1]) != tuple(goal_rc):
+        parts.append(np.array([goal_rc], np.int64))
+    return np.concatenate(parts)
+
+
+def simplify_path_cells(path_rc: np.ndarray, traversable: np.ndarray) -> np.ndarray:
+    """Greedy line-of-sight shortcutting: a subset of ``path_rc`` with free straight segments.
+
+    From each kept cell the next kept cell is the farthest one (at most
+    ``_LOS_MAX_AHEAD`` ahead) whose segment, and every shorter one before it,
+    stays on ``traversable`` cells. Consecutive path cells are always accepted.
+    """
+    n = len(path_rc)
+    if n <= 2:
+        return np.asarray(path_rc)
+    pts = np.asarray(path_rc, dtype=float)
+    keep = [0]
+    i = 0
+    while i < n - 1:
+        cand = pts[i + 1 : i + 1 + _LOS_MAX_AHEAD]
+        delta = cand - pts[i]
+        samples = int(np.ceil(np.linalg.norm(delta, axis=1).max() * _LOS_SAMPLES_PER_CELL)) + 2
+        t = np.linspace(0.0, 1.0, samples)
+        cells = np.rint(pts[i] + t[None, :, None] * delta[:, None, :]).astype(np.int64)
+        visible = traversable[cells[..., 0], cells[..., 1]].all(axis=1)
+        run = len(visible) if visible.all() else int(np.argmin(visible))
+        i += max(run, 1)
+        keep.append(i)
+    return pts[keep].astype(np.int64)
+
+
+def cells_to_path_xy(
+    path_rc: np.ndarray,
+    traversable: np.ndarray,
+    start_xy_m: np.ndarray,
+    goal_xy_m: np.ndarray,
+    resolution_m: float,
+) -> np.ndarray:
+    """Metric polyline from the robot's exact position to the exact goal point.
+
+    Non-traversable end cells (attach hops) are kept as they are; the
+    traversable middle is shortcut by :func:`simplify_path_cells`.
+    """
+    inner = traversable[path_rc[:, 0], path_rc[:, 1]]
+    first = int(np.argmax(inner)) if inner.any() else 0
+    last = len(path_rc) - int(np.argmax(inner[::-1])) if inner.any() else len(path_rc)
+    middle = simplify_path_cells(path_rc[first:last], traversable)
+    cells = np.concatenate([path_rc[:first], middle, path_rc[last:]])
+    xy = cell_to_xy(cells, resolution_m)
+    xy[0] = np.asarray(start_xy_m, float)
+    if len(xy) == 1:
+        xy = np.concatenate([xy, xy])
+    xy[-1] = np.asarray(goal_xy_m, float)
+    return xy
+
+
+def first_frontier_on_path(
+    path_rc: np.ndarray, occupancy: np.ndarray, frontiers: list[Frontier]
+) -> int | None:
+    """Id of the frontier where ``path_rc`` first enters unknown space, if any.
+
+    ``None`` when the path stays in known space or enters unknown space through
+    a frontier dropped for being small.
+    """
+    unknown = occupancy[path_rc[:, 0], path_rc[:, 1]] == UNKNOWN
+    if not unknown.any():
+        return None
+    r, c = path_rc[int(np.argmax(unknown))]
+    fid = int(frontier_id_map(occupancy.shape, frontiers)[r, c])
+    return None if fid < 0 else fid
+
+
+def path_cost_m(path_rc: np.ndarray, resolution_m: float) -> float:
+    """Length of a cell path in metres."""
+    return path_length_cells(path_rc) * resolution_m
+
+
+def robot_goal_cells(
+    robot_xy_m: np.ndarray, goal_xy_m: np.ndarray, resolution_m: float
+) -> tuple[tuple[int, int], tuple[int, int]]:
+    """The grid cells of the robot and the goal."""
+    r = xy_to_cell(np.asarray(robot_xy_m, float)[:2], resolution_m)
+    g = xy_to_cell(np.asarray(goal_xy_m, float)[:2], resolution_m)
+    return (int(r[0]), int(r[1])), (int(g[0]), int(g[1]))

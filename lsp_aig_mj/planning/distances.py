@@ -1,0 +1,189 @@
+"""The planning grid and geodesic distances over it (scikit-image MCP, in cells).
+
+Traversable space excludes every cell within ``inflation_m`` (robot radius +
+margin) of an occupied cell. Two traversable sets:
+
+* ``known_traversable``: known free and not inflated -- robot <-> frontier and
+  frontier <-> frontier distances go through it (REFERENCE);
+* ``optimistic_traversable``: not inflated, unknown counted as free -- the
+  naive planner's grid.
+
+Goal -> frontier distances go through unknown space only (unknown and not
+inflated, plus the frontier cells themselves).
+
+Frontier cells are unknown, so a field through known space never covers them:
+the distance to a frontier is taken to its nearest cell, reached by one step
+from a traversable neighbour (:func:`entry_field_cells`).
+
+A robot drifted into the inflation band (or a goal set close to a wall) is
+*attached* to the nearest traversable cell reachable through non-occupied cells
+within a few cells (:func:`attach_cell`); the distance of that hop is added.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from lsp_aig_mj.grid import (
+    FREE,
+    OCCUPIED,
+    RESOLUTION_M,
+    UNKNOWN,
+    distance_field_cells,
+    in_bounds,
+    inflate,
+)
+from lsp_aig_mj.planning.frontiers import Frontier
+
+DEFAULT_INFLATION_M = 0.75
+"""Robot radius + margin (lab value; same as ``worlds.DEFAULT_INFLATION_M``)."""
+
+ATTACH_RADIUS_CELLS = 4
+"""How far (cells) :func:`attach_cell` looks for traversable space."""
+
+_OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+
+
+@dataclass(eq=False)
+class PlanningGrid:
+    """Boolean layers derived once per replan from a partial occupancy grid."""
+
+    occupancy: np.ndarray
+    resolution_m: float
+    inflation_m: float
+    occupied: np.ndarray
+    unknown: np.ndarray
+    inflated: np.ndarray
+    known_traversable: np.ndarray
+    optimistic_traversable: np.ndarray
+
+    @property
+    def passable(self) -> np.ndarray:
+        """Cells that are not occupied (what :func:`attach_cell` may cross)."""
+        return ~self.occupied
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.occupancy.shape
+
+
+def make_planning_grid(
+    occupancy: np.ndarray,
+    resolution_m: float = RESOLUTION_M,
+    inflation_m: float = DEFAULT_INFLATION_M,
+) -> PlanningGrid:
+    """Inflate the occupied cells of ``occupancy`` (free 0 / occupied 1 / unknown -1)."""
+    occupied = occupancy == OCCUPIED
+    inflated = inflate(occupied, inflation_m, resolution_m)
+    return PlanningGrid(
+        occupancy=occupancy,
+        resolution_m=float(resolution_m),
+        inflation_m=float(inflation_m),
+        occupied=occupied,
+        unknown=occupancy == UNKNOWN,
+        inflated=inflated,
+        known_traversable=(occupancy == FREE) & ~inflated,
+        optimistic_traversable=~inflated,
+    )
+
+
+def attach_cell(
+    traversable: np.ndarray,
+    passable: np.ndarray,
+    rc: tuple[int, int],
+    max_radius_cells: int = ATTACH_RADIUS_CELLS,
+) -> tuple[tuple[int, int], float] | None:
+    """Nearest traversable cell to ``rc`` through ``passable`` cells, and its distance (cells).
+
+    ``rc`` itself when it is traversable (distance 0); ``None`` when ``rc`` is out
+    of bounds or no traversable cell lies within ``max_radius_cells`` that way.
+    """
+    rc = (int(rc[0]), int(rc[1]))
+    if not in_bounds(np.array(rc), traversable.shape):
+        return None
+    if traversable[rc]:
+        return rc, 0.0
+    r0, c0 = max(rc[0] - max_radius_cells, 0), max(rc[1] - max_radius_cells, 0)
+    r1, c1 = rc[0] + max_radius_cells + 1, rc[1] + max_radius_cells + 1
+    field = distance_field_cells(passable[r0:r1, c0:c1], (rc[0] - r0, rc[1] - c0))
+    field = np.where(traversable[r0:r1, c0:c1], field, np.inf)
+    best = int(np.argmin(field))
+    dist = float(field.flat[best])
+    if not np.isfinite(dist):
+        return None
+    br, bc = np.unravel_index(best, field.shape)
+    return (int(br) + r0, int(bc) + c0), dist
+
+
+def field_from_cell(
+    traversable: np.ndarray, passable: np.ndarray, rc: tuple[int, int]
+) -> np.ndarray:
+    """Distance field (cells) from ``rc`` over ``traversable``, attaching ``rc`` if needed."""
+    attached = attach_cell(traversable, passable, rc)
+    if attached is None:
+        return np.full(traversable.shape, np.inf)
+    cell, offset_cells = attached
+    return distance_field_cells(traversable, cell) + offset_cells
+
+
+def robot_distance_field_cells(grid: PlanningGrid, robot_rc: tuple[int, int]) -> np.ndarray:
+    """Robot -> every cell through known free space (one field per replan)."""
+    return field_from_cell(grid.known_traversable, grid.passable, robot_rc)
+
+
+def goal_distance_field_cells(
+    grid: PlanningGrid, goal_rc: tuple[int, int], frontiers: list[Frontier]
+) -> np.ndarray:
+    """Goal -> every cell through unknown space only (unknown, not inflated, or a frontier cell).
+
+    Once the goal lies in known space this field no longer spreads: plan a
+    plain shortest path then (REFERENCE).
+    """
+    traversable = grid.unknown & ~grid.inflated
+    for f in frontiers:
+        traversable[f.cells[:, 0], f.cells[:, 1]] = True
+    goal_rc = (int(goal_rc[0]), int(goal_rc[1]))
+    return distance_field_cells(traversable, np.array([goal_rc]))
+
+
+def entry_field_cells(field: np.ndarray) -> np.ndarray:
+    """Per cell, the cost of stepping into it from its best 8-neighbour of ``field``."""
+    rows, cols = field.shape
+    padded = np.full((rows + 2, cols + 2), np.inf)
+    padded[1:-1, 1:-1] = field
+    out = np.full(field.shape, np.inf)
+    for dr, dc in _OFFSETS:
+        step = np.sqrt(2.0) if dr and dc else 1.0
+        shifted = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
+        np.minimum(out, shifted + step, out=out)
+    return out
+
+
+def frontier_distances_cells(field: np.ndarray, frontiers: list[Frontier]) -> np.ndarray:
+    """Distance (cells) of each frontier's nearest cell in ``field``, ``inf`` if unreachable.
+
+    Works for fields that cover the frontier cells (goal through unknown space)
+    and for fields that stop next to them (robot through known space).
+    """
+    if not frontiers:
+        return np.zeros(0)
+    reach = np.minimum(field, entry_field_cells(field))
+    return np.array([float(reach[f.cells[:, 0], f.cells[:, 1]].min()) for f in frontiers])
+
+
+def frontier_pairwise_distances_cells(grid: PlanningGrid, frontiers: list[Frontier]) -> np.ndarray:
+    """Symmetric ``(n, n)`` frontier <-> frontier distances (cells) through known space.
+
+    One field per frontier but the last (n - 1 fields, about 8 ms each on a
+    200 x 210 grid): call it only for the frontiers that enter the search.
+    """
+    n = len(frontiers)
+    out = np.zeros((n, n))
+    for i in range(n - 1):
+        field = distance_field_cells(grid.known_traversable, frontiers[i].cells)
+        d = frontier_distances_cells(field, frontiers[i + 1 :])
+        out[i, i + 1 :] = d
+        out[i + 1 :, i] = d
+    return out
