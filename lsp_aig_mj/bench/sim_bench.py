@@ -31,7 +31,7 @@ def _raw(sim: Sim, n_ticks: int, steps_per_tick: int) -> float:
 
 def _floor(sim: Sim, n_ticks: int, steps_per_tick: int, ticks_per_scan: int) -> float:
     lidar = sim.lidar
-    vec = lidar._directions(0.0, sim.lidar_cfg.height_m)
+    vec = lidar.directions(0.0).reshape(-1).copy()
     t0 = time.perf_counter()
     for k in range(n_ticks):
         mujoco.mj_step(sim.model, sim.data, nstep=steps_per_tick)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, WALL, in_bounds, xy_to_cell
+from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, WALL
 
 UNKNOWN_CLASS = -1
 """Semantic value of a cell whose class the sensor has not seen yet."""
@@ -71,68 +71,56 @@ class PartialMap:
             self._steps_cache = (max_range_m, np.arange(0.0, max_range_m, step_m))
         return self._steps_cache[1]
 
+    def linear_cells(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Flat cell indices of metric points, and which points lie on the grid.
+
+        The hot-path twin of :func:`lsp_aig_mj.grid.xy_to_cell` (same convention):
+        separate x/y arrays and flat indices avoid building ``(n, 2)`` arrays.
+        """
+        rows, cols = self.shape
+        u = x_m / self.resolution_m
+        v = y_m / self.resolution_m
+        ok = (u >= 0) & (v >= 0) & (u < cols) & (v < rows)
+        return v[ok].astype(np.int64) * cols + u[ok].astype(np.int64), ok
+
     def update(self, scan: Scan) -> bool:
         """Carve free space along every beam, mark hits occupied, record classes.
 
-        Vectorised over beams and samples (no Python loop per ray). Returns
-        whether any cell changed.
+        Vectorised over beams and samples (no Python loop per ray); samples are
+        half a cell apart. Returns whether any cell changed.
         """
-        changed = False
-        shape = self.shape
-        res = self.resolution_m
+        occ = self.occupancy.reshape(-1)
+        sem = self.semantic.reshape(-1)
         steps = self._beam_steps(scan.max_range_m)
-        dirs = np.stack([np.cos(scan.angles_rad), np.sin(scan.angles_rad)], -1)
-        reach = np.where(np.isfinite(scan.ranges_m), scan.ranges_m - 1e-3, scan.max_range_m)
+        dx, dy = np.cos(scan.angles_rad), np.sin(scan.angles_rad)
+        hit = np.isfinite(scan.ranges_m)
+        reach = np.where(hit, scan.ranges_m - 1e-3, scan.max_range_m)
+        ox, oy = scan.origin_xy_m
         # Free space: samples strictly before each beam's hit.
         keep = steps[None, :] < reach[:, None]
-        pts = scan.origin_xy_m[None, None, :] + steps[None, :, None] * dirs[:, None, :]
-        cells = xy_to_cell(pts[keep], res)
-        cells = cells[in_bounds(cells, shape)]
-        changed |= self._set(cells, FREE, only_unknown=True)
-        # Hits: nudge the point into the surface it touched.
-        hit = np.isfinite(scan.ranges_m)
-        if hit.any():
-            hit_xy = scan.origin_xy_m + (scan.ranges_m[hit, None] + 1e-3) * dirs[hit]
-            hit_cells = xy_to_cell(hit_xy, res)
-            ok = in_bounds(hit_cells, shape)
-            hit_cells, cls = hit_cells[ok], scan.hit_class[hit][ok]
-            wall = cls == WALL
-            changed |= self._set(hit_cells[wall], OCCUPIED, only_unknown=False)
-            changed |= self._set_class(hit_cells[wall], cls[wall])
+        idx, _ = self.linear_cells(
+            (ox + np.outer(dx, steps))[keep], (oy + np.outer(dy, steps))[keep]
+        )
+        changed = _assign(occ, idx, FREE, only_unknown=True)
+        # Hits: nudge the point into the wall face it touched.
+        wall = hit & (scan.hit_class == WALL)
+        if wall.any():
+            r = scan.ranges_m[wall] + 1e-3
+            idx, _ = self.linear_cells(ox + r * dx[wall], oy + r * dy[wall])
+            changed |= _assign(occ, idx, OCCUPIED, only_unknown=False)
+            changed |= _assign(sem, idx, WALL, only_unknown=False)
         # Floor classes seen by the downward rings; seen floor is free space too.
         if len(scan.floor_xy_m):
-            fcells = xy_to_cell(scan.floor_xy_m, res)
-            ok = in_bounds(fcells, shape) & (scan.floor_class != WALL) & (scan.floor_class >= 0)
-            fcells, fcls = fcells[ok], scan.floor_class[ok]
+            idx, ok = self.linear_cells(scan.floor_xy_m[:, 0], scan.floor_xy_m[:, 1])
+            cls = scan.floor_class[ok]
             # A point exactly on a patch edge can round into the wall cell next to it.
-            on_floor = self.occupancy[fcells[:, 0], fcells[:, 1]] != OCCUPIED
-            fcells, fcls = fcells[on_floor], fcls[on_floor]
-            changed |= self._set(fcells, FREE, only_unknown=True)
-            changed |= self._set_class(fcells, fcls)
+            floor = (cls != WALL) & (cls >= 0) & (occ[idx] != OCCUPIED)
+            idx, cls = idx[floor], cls[floor]
+            changed |= _assign(occ, idx, FREE, only_unknown=True)
+            changed |= _assign(sem, idx, cls, only_unknown=False)
         if changed:
             self.version += 1
         return changed
-
-    def _set(self, cells: np.ndarray, value: int, only_unknown: bool) -> bool:
-        if len(cells) == 0:
-            return False
-        r, c = cells[:, 0], cells[:, 1]
-        current = self.occupancy[r, c]
-        sel = current == UNKNOWN if only_unknown else current != value
-        if not sel.any():
-            return False
-        self.occupancy[r[sel], c[sel]] = value
-        return True
-
-    def _set_class(self, cells: np.ndarray, classes: np.ndarray) -> bool:
-        if len(cells) == 0:
-            return False
-        r, c = cells[:, 0], cells[:, 1]
-        sel = self.semantic[r, c] != classes
-        if not sel.any():
-            return False
-        self.semantic[r[sel], c[sel]] = classes[sel]
-        return True
 
     def reveal(
         self, mask: np.ndarray, known_occupancy: np.ndarray, known_semantic: np.ndarray
@@ -148,3 +136,15 @@ class PartialMap:
             self.occupancy, self.semantic = new_occ, new_sem
             self.version += 1
         return changed
+
+
+def _assign(flat: np.ndarray, idx: np.ndarray, value, only_unknown: bool) -> bool:
+    """``flat[idx] = value`` (only where still unknown, if asked); whether anything changed."""
+    if len(idx) == 0:
+        return False
+    current = flat[idx]
+    sel = current == UNKNOWN if only_unknown else current != value
+    if not sel.any():
+        return False
+    flat[idx[sel]] = value if np.isscalar(value) else value[sel]
+    return True

@@ -126,6 +126,9 @@ def build_arena(world: World) -> Arena:
     light.dir = [0, 0, -1]
     light.type = mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
     light.castshadow = False
+    light.diffuse = [0.45, 0.45, 0.45]
+    spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
+    spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
     cam = wb.add_camera()
     cam.name = "topdown"
     cam.pos = [width_m / 2, height_m / 2, 20.0]

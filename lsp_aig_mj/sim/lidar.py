@@ -65,68 +65,59 @@ class SemanticLidar:
         )
         floor_angles = np.arange(cfg.floor_beams) * 2 * np.pi / cfg.floor_beams
         fa, fr = np.meshgrid(floor_angles, ring_radii_m)
-        self._floor_angle = fa.ravel()
-        self._floor_radius_m = fr.ravel()
-        self.num_rays = n + len(self._floor_angle)
+        fa, fr = fa.ravel(), fr.ravel()
+        horiz = np.stack(
+            [np.cos(self.beam_angles_rad), np.sin(self.beam_angles_rad), np.zeros(n)], -1
+        )
+        down = np.stack([fr * np.cos(fa), fr * np.sin(fa), np.full_like(fa, -cfg.height_m)], -1)
+        down /= np.linalg.norm(down, axis=1, keepdims=True)
+        self._body_dirs = np.concatenate([horiz, down])
+        """Unit ray directions at yaw 0: the ring, then the floor rings."""
+        self.num_rays = len(self._body_dirs)
+        self._vec = np.zeros((self.num_rays, 3))
+        self._vec[:, 2] = self._body_dirs[:, 2]
         self._dist = np.zeros(self.num_rays)
         self._geomid = np.zeros(self.num_rays, dtype=np.int32)
 
-    def _directions(self, yaw_rad: float, height_m: float) -> np.ndarray:
-        a_h = self.beam_angles_rad + yaw_rad
-        a_f = self._floor_angle + yaw_rad
-        horiz = np.stack([np.cos(a_h), np.sin(a_h), np.zeros_like(a_h)], -1)
-        down = np.stack(
-            [
-                self._floor_radius_m * np.cos(a_f),
-                self._floor_radius_m * np.sin(a_f),
-                np.full_like(a_f, -height_m),
-            ],
-            -1,
-        )
-        down /= np.linalg.norm(down, axis=1, keepdims=True)
-        return np.concatenate([horiz, down]).ravel()
+    def directions(self, yaw_rad: float) -> np.ndarray:
+        """World-frame unit ray directions ``(num_rays, 3)`` for a lidar at ``yaw_rad``."""
+        c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+        bx, by = self._body_dirs[:, 0], self._body_dirs[:, 1]
+        self._vec[:, 0] = c * bx - s * by
+        self._vec[:, 1] = s * bx + c * by
+        return self._vec
 
     def scan(self, data: mujoco.MjData, time_s: float) -> Scan:
         """Cast all rays at the current state (``mj_kinematics`` must be up to date)."""
         origin = data.site_xpos[self.site_id].copy()
         xmat = data.site_xmat[self.site_id]
         yaw = float(np.arctan2(xmat[3], xmat[0]))
-        vec = self._directions(yaw, max(origin[2], 1e-3))
+        vec = self.directions(yaw)
         mujoco.mj_multiRay(
-            self.model,
-            data,
-            origin,
-            vec,
-            self.geomgroup,
-            1,
-            -1,
-            self._geomid,
-            self._dist,
-            None,
-            self.num_rays,
-            self.cfg.range_m,
-        )
+            self.model, data, origin, vec.reshape(-1), self.geomgroup, 1, -1,
+            self._geomid, self._dist, None, self.num_rays, self.cfg.range_m,
+        )  # fmt: skip
         n = self.cfg.num_beams
         dist, gid = self._dist, self._geomid
-        cls = np.where(gid >= 0, self.geom_class[np.maximum(gid, 0)], -1).astype(np.int8)
-
+        cls = self.geom_class[gid]  # gid -1 reads the last entry; masked below
         ranges = dist[:n].copy()
         miss = (gid[:n] < 0) | (ranges > self.cfg.range_m)
         if self.cfg.noise_std_m > 0:
             ranges += self.rng.normal(0.0, self.cfg.noise_std_m, n)
         ranges[miss] = np.inf
+        hit_class = cls[:n].copy()
+        hit_class[miss] = -1
 
-        fd, fcls = dist[n:], cls[n:]
-        seen = (self._geomid[n:] >= 0) & (fcls != WALL) & (fcls >= 0)
-        fdirs = vec.reshape(-1, 3)[n:][seen]
-        floor_xyz = origin + fdirs * fd[seen, None]
+        fcls = cls[n:]
+        seen = (gid[n:] >= 0) & (fcls != WALL) & (fcls >= 0)
+        floor_xy = origin[:2] + vec[n:][seen, :2] * dist[n:][seen, None]
         return Scan(
             time_s=time_s,
             origin_xy_m=origin[:2].copy(),
             angles_rad=self.beam_angles_rad + yaw,
             ranges_m=ranges,
-            hit_class=np.where(miss, -1, cls[:n]).astype(np.int8),
+            hit_class=hit_class,
             max_range_m=self.cfg.range_m,
-            floor_xy_m=floor_xyz[:, :2],
+            floor_xy_m=floor_xy,
             floor_class=fcls[seen],
         )

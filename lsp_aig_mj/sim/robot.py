@@ -31,7 +31,7 @@ def wheel_speeds_radps(
 
 def add_robot(spec: mujoco.MjSpec, cfg: RobotConfig, lidar_height_m: float) -> None:
     """Add the robot body tree (named ``robot``) and its two wheel actuators to ``spec``."""
-    rgba = [0.95, 0.6, 0.1, 1.0]
+    rgba = [0.1, 0.8, 0.2, 1.0]
     chassis = spec.worldbody.add_body()
     chassis.name = "robot"
     chassis.pos = [0.0, 0.0, cfg.wheel_radius_m]

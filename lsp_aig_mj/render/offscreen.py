@@ -1,0 +1,106 @@
+"""Top-down offscreen rendering through EGL or OSMesa.
+
+MuJoCo reads ``MUJOCO_GL`` once, when it is first imported, so
+:func:`select_backend` must run before anything imports ``mujoco`` (the
+``run`` entry point does this right after parsing the scenario). Renderers are
+closed explicitly; processes that render should be started with ``spawn``.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+BACKENDS = ("egl", "osmesa")
+
+
+class RenderBackendError(RuntimeError):
+    """The requested GL backend cannot be used in this process."""
+
+
+def select_backend(backend: str) -> None:
+    """Set ``MUJOCO_GL`` (and PyOpenGL's platform) before ``mujoco`` is imported."""
+    if backend not in BACKENDS:
+        raise RenderBackendError(f"unknown render backend {backend!r} (expected egl or osmesa)")
+    current = os.environ.get("MUJOCO_GL")
+    if "mujoco" in sys.modules and current != backend:
+        raise RenderBackendError(
+            f"mujoco was imported with MUJOCO_GL={current!r}; cannot switch to {backend!r}"
+        )
+    os.environ["MUJOCO_GL"] = backend
+    os.environ["PYOPENGL_PLATFORM"] = backend
+
+
+def encode_png(rgb: np.ndarray) -> bytes:
+    """An ``(h, w, 3)`` uint8 image as PNG bytes."""
+    from PIL import Image  # Pillow comes with matplotlib
+
+    buf = io.BytesIO()
+    Image.fromarray(rgb).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def write_png_atomic(path: Path, rgb: np.ndarray) -> None:
+    """Write a PNG so a reader never sees half a file (temp file + rename)."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_bytes(encode_png(rgb))
+    os.replace(tmp, path)
+
+
+def write_video(path: Path, frames: list[np.ndarray], fps: float = 5.0) -> None:
+    """Frames as an animated GIF (Pillow; no ffmpeg needed), written atomically."""
+    from PIL import Image
+
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(
+        tmp,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=int(1000 / fps),
+        loop=0,
+    )
+    os.replace(tmp, path)
+
+
+class TopDownRenderer:
+    """Renders the arena's orthographic ``topdown`` camera into RGB arrays / PNG bytes."""
+
+    def __init__(self, model, width: int, height: int, camera: str = "topdown"):
+        import mujoco
+
+        self._mujoco = mujoco
+        self._model = model
+        try:
+            self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as err:  # GL context creation failures vary by backend
+            backend = os.environ.get("MUJOCO_GL", "default")
+            raise RenderBackendError(f"cannot open a {backend} GL context: {err}") from None
+        self.camera = camera
+        self._option = mujoco.MjvOption()
+        self._option.geomgroup[:] = 1  # the robot's group is hidden by default
+
+    def render(self, data) -> np.ndarray:
+        # Camera poses are computed by mj_camlight, which kinematic-mode teleports skip.
+        self._mujoco.mj_camlight(self._model, data)
+        self._renderer.update_scene(data, camera=self.camera, scene_option=self._option)
+        return self._renderer.render().copy()
+
+    def render_png(self, data) -> bytes:
+        return encode_png(self.render(data))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __enter__(self) -> TopDownRenderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,144 @@
+"""What a trial writes while it runs: MCAP topics at the scenario's rates, renders.
+
+Wraps :class:`lsp_aig_mj.logging.RunLogger` with the rate limits of the
+scenario's ``logging`` section and the offscreen renderer of ``render``. With
+logging disabled every call is a cheap no-op, so the trial loop never branches.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from lsp_aig_mj.config import Scenario
+from lsp_aig_mj.mapping import PartialMap, Scan
+from lsp_aig_mj.planning import Plan
+from lsp_aig_mj.sim import Pose2D, Sim
+from lsp_aig_mj.worlds import World
+
+
+class _Every:
+    """True at most once per ``period_s`` of sim time (and at the first call)."""
+
+    def __init__(self, rate_hz: float):
+        self.period_s = 1.0 / rate_hz
+        self.next_s = -np.inf
+
+    def __call__(self, time_s: float) -> bool:
+        if time_s + 1e-9 >= self.next_s:
+            self.next_s = time_s + self.period_s
+            return True
+        return False
+
+
+class TrialLog:
+    def __init__(self, out_dir: Path, sc: Scenario, sim: Sim, world: World, metadata: dict):
+        self.out_dir = Path(out_dir)
+        self.enabled = sc.logging.enabled
+        self.render_cfg = sc.render
+        self.logger = None
+        self.renderer = None
+        self.trajectory: list[tuple[float, float]] = [tuple(sim.pose().xy)]
+        self.decisions = 0
+        self._last_choice: int | None = None
+        self._map_version = -1
+        self._pose_due = _Every(sc.logging.pose_rate_hz)
+        self._scan_due = _Every(sc.logging.scan_rate_hz)
+        self._map_due = _Every(sc.logging.map_rate_hz)
+        self._traj_due = _Every(sc.logging.trajectory_rate_hz)
+        self._frame_due = _Every(sc.render.rate_hz)
+        self._sim = sim
+        self.frames: list[np.ndarray] = []
+        if self.enabled:
+            from lsp_aig_mj.logging import RunLogger
+
+            self.logger = RunLogger(
+                self.out_dir / "run.mcap",
+                metadata,
+                lidar_offset_xyz_m=(0.0, 0.0, sc.lidar.height_m),
+                overwrite=True,
+            )
+            self.logger.log_goal(0.0, *world.goal_xy_m)
+        if sc.render.enabled:
+            from lsp_aig_mj.render import TopDownRenderer
+
+            self.renderer = TopDownRenderer(sim.model, sc.render.width, sc.render.height)
+
+    def tick(
+        self, time_s: float, pose: Pose2D, vel: tuple[float, float], pmap: PartialMap, cost_m: float
+    ) -> None:
+        last = self.trajectory[-1]
+        if np.hypot(pose.x_m - last[0], pose.y_m - last[1]) > 0.05:
+            self.trajectory.append((pose.x_m, pose.y_m))
+        if self.renderer is not None and self._frame_due(time_s):
+            self._frame(time_s)
+        if self.logger is None:
+            return
+        if self._pose_due(time_s):
+            self.logger.log_pose(time_s, pose.x_m, pose.y_m, pose.yaw_rad, vel[0], vel[1])
+        if self._map_due(time_s) and pmap.version != self._map_version:
+            self._map_version = pmap.version
+            self.logger.log_map(time_s, pmap.occupancy, pmap.semantic, pmap.resolution_m)
+        if self._traj_due(time_s):
+            self.logger.log_trajectory(time_s, np.asarray(self.trajectory))
+
+    def scan(self, time_s: float, scan: Scan, pose: Pose2D) -> None:
+        if self.logger is not None and self._scan_due(time_s):
+            self.logger.log_scan(
+                time_s, scan.angles_rad, scan.ranges_m, scan.max_range_m, pose.yaw_rad
+            )
+
+    def plan(self, time_s: float, plan: Plan, replan_ms: float) -> None:
+        chosen = plan.chosen_frontier_id
+        if chosen != self._last_choice:
+            self._last_choice = chosen
+            self.decisions += 1
+            subgoal = next((f.subgoal_xy_m for f in plan.frontiers if f.id == chosen), None)
+            if self.logger is not None and subgoal is not None:
+                values = plan.frontier_values.get(chosen, {})
+                self.logger.log_decision(time_s, chosen, *subgoal, values=values)
+        if self.logger is None:
+            return
+        self.logger.log_plan(time_s, plan.path_xy_m)
+        entries = []
+        for f in plan.frontiers:
+            values = plan.frontier_values.get(f.id, {})
+            label = f"#{f.id}" + "".join(f" {k}={v:.2f}" for k, v in values.items())
+            entries.append((f.id, *f.subgoal_xy_m, label, f.id == chosen))
+        self.logger.log_frontiers(time_s, entries)
+        if not plan.ok:
+            self.logger.log_event(time_s, f"replan failed: {plan.reason}", "warning", "replan")
+
+    def event(self, time_s: float, text: str, level: str = "info", kind: str = "event") -> None:
+        if self.logger is not None:
+            self.logger.log_event(time_s, text, level, kind)
+
+    def _frame(self, time_s: float) -> None:
+        rgb = self.renderer.render(self._sim.data)
+        if self.render_cfg.video:
+            self.frames.append(rgb)
+        if self.logger is not None:
+            from lsp_aig_mj.render.offscreen import encode_png
+
+            self.logger.log_image(time_s, encode_png(rgb), "png")
+
+    def close(self, outcome: dict) -> None:
+        """Final renders and the finished log; safe to call once from ``finally`` paths."""
+        try:
+            if self.renderer is not None:
+                from lsp_aig_mj.render.offscreen import write_png_atomic, write_video
+
+                try:
+                    rgb = self.renderer.render(self._sim.data)
+                    write_png_atomic(self.out_dir / "topdown.png", rgb)
+                    if self.render_cfg.video and self.frames:
+                        write_video(self.out_dir / "topdown.gif", self.frames)
+                finally:
+                    self.renderer.close()
+                    self.renderer = None
+        finally:
+            if self.logger is not None:
+                self.logger.log_trajectory(self._sim.time_s, np.asarray(self.trajectory))
+                self.logger.finish(outcome)
+                self.logger = None
