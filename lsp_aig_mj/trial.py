@@ -94,6 +94,10 @@ def controller_config(scenario: Scenario) -> PurePursuitConfig:
     )
 
 
+def _percentile(values: list[float], q: float) -> float | None:
+    return round(float(np.percentile(values, q)), 3) if values else None
+
+
 def _path_blocked(plan: Plan, pmap: PartialMap) -> bool:
     """Whether a cell on the plan's remaining path has been seen occupied since."""
     if not plan.ok:
@@ -221,7 +225,8 @@ def run_trial(spec: TrialSpec) -> dict:
             "wall_time_s": round(time.perf_counter() - wall_start, 3),
             "rtf": round(sim.time_s / max(time.perf_counter() - wall_start, 1e-9), 3),
             "replans": replans,
-            "replan_ms_p50": round(float(np.median(replan_ms)), 3) if replan_ms else None,
+            "replan_ms_p50": _percentile(replan_ms, 50),
+            "replan_ms_p95": _percentile(replan_ms, 95),
             "collisions": sim.wall_contacts,
             "map_revealed": map_revealed,
             "recoveries": supervisor.recoveries,

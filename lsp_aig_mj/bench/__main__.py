@@ -1,4 +1,4 @@
-"""``python -m lsp_aig_mj.bench {sim} [--json]``: speed figures measured in one run."""
+"""``python -m lsp_aig_mj.bench {sim,planner} [--json]``: speed figures measured in one run."""
 
 from __future__ import annotations
 
@@ -17,7 +17,11 @@ def main(argv: list[str] | None = None) -> int:
     p_sim.add_argument("--seed", type=int, default=0)
     p_sim.add_argument("--sim-seconds", type=float, default=20.0)
     p_sim.add_argument("--repeats", type=int, default=5)
-    for p in (p_sim,):
+    p_plan = sub.add_parser("planner", help="replan latency and trial speed per planner")
+    p_plan.add_argument("--scenario", default="scenarios/parallel.yaml")
+    p_plan.add_argument("--planners", default="naive")
+    p_plan.add_argument("--seeds", default="0", help="comma-separated seeds")
+    for p in (p_sim, p_plan):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = parser.parse_args(argv)
     try:
@@ -29,6 +33,11 @@ def main(argv: list[str] | None = None) -> int:
         from lsp_aig_mj.bench.sim_bench import bench_sim
 
         figures = bench_sim(scenario, args.seed, args.sim_seconds, args.repeats)
+    elif args.what == "planner":
+        from lsp_aig_mj.bench.planner_bench import bench_planner
+
+        seeds = [int(s) for s in args.seeds.split(",")]
+        figures = bench_planner(scenario, args.planners.split(","), seeds)
     if args.json:
         print(json.dumps(figures))
     else:

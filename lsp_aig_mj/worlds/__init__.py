@@ -1,5 +1,16 @@
-"""Procedural office layouts as grids (no MuJoCo, no planning)."""
+"""Procedural office layouts as grids (no MuJoCo, no planning).
 
+``generate(env, seed, **params)`` is the one entry point: a pure function of its
+arguments returning a checked :class:`World`. Environments: ``jint``
+(J-Intersection), ``ring`` (Ring-Office) and ``parallel`` (Parallel-Hallway);
+each module's docstring describes its layout.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+from lsp_aig_mj.worlds import jint, parallel, ring
 from lsp_aig_mj.worlds.world import (
     DEFAULT_INFLATION_M,
     ROOM_KINDS,
@@ -8,4 +19,36 @@ from lsp_aig_mj.worlds.world import (
     WorldGenerationError,
 )
 
-__all__ = ["DEFAULT_INFLATION_M", "ROOM_KINDS", "Room", "World", "WorldGenerationError"]
+_GENERATORS = {"jint": jint.generate, "ring": ring.generate, "parallel": parallel.generate}
+ENVIRONMENTS = tuple(_GENERATORS)
+"""Names accepted by :func:`generate`."""
+
+PARAMS = ("inflation_m", "max_attempts")
+"""Keyword parameters every generator accepts."""
+
+
+def generate(env: str, seed: int, **params) -> World:
+    """The world of environment ``env`` for ``seed`` (a non-negative integer).
+
+    Raises ``ValueError`` for an unknown environment, seed or parameter and
+    :class:`WorldGenerationError` when the seed cannot satisfy the invariants.
+    """
+    if env not in _GENERATORS:
+        raise ValueError(f"unknown environment {env!r} (choose from {', '.join(ENVIRONMENTS)})")
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    unknown = sorted(set(params) - set(PARAMS))
+    if unknown:
+        raise ValueError(f"unknown {env} parameter(s) {unknown} (known: {', '.join(PARAMS)})")
+    return _GENERATORS[env](int(seed), **params)
+
+
+__all__ = [
+    "DEFAULT_INFLATION_M",
+    "ENVIRONMENTS",
+    "ROOM_KINDS",
+    "Room",
+    "World",
+    "WorldGenerationError",
+    "generate",
+]

@@ -1,0 +1,219 @@
+"""Parallel-Hallway: three horizontal hallways lined with red rooms, one blue map room.
+
+Grid 200 x 210 cells (rows x cols, 0.4 m), after the lab's generator; "top"
+means largest y, where pictures (y up) show it:
+
+- Three hallways, 11 cells wide, running along x over columns 22-188. From the
+  top: a row of rooms above the top hallway, then between each pair of
+  hallways a band of two back-to-back room rows (one opening onto each
+  hallway) around a solid core of random thickness, then a row of rooms below
+  the bottom hallway. Solid margins above and below take up the spare rows.
+- Rooms are 28 cells along the hallway by 20 deep, five to a row at a random
+  offset, each with one 6-cell door at a random place in its hallway wall.
+  Every hallway also ends in a room at each end (20 deep along x, 28 across).
+- Exactly one slot per band is a passage: one room spanning the whole band with
+  a door onto each hallway. Dead ends and passages are all RED (same width,
+  same doors), so only entering tells them apart.
+- One end room of the top hallway (left or right, 50/50) is the BLUE
+  ``map_room``; it never holds the start or the goal. ``info["hallway_rows"]``
+  lists each hallway's ``[row0, row1)`` by increasing y; the last is the top one.
+- Start: a free cell at column <= 50, in a hallway (50%) or a room (50%); goal:
+  a free cell at column >= 140, in a hallway (40%) or a room (60%), whose
+  shortest path from the start is >= 220 cells. A goal in the start's own
+  hallway is rarely that far, so the start and goal are in different hallways in
+  most seeds: knowing where the passages are (the map room) can pay.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lsp_aig_mj import grid
+from lsp_aig_mj.grid import BLUE, HALLWAY, RED
+from lsp_aig_mj.worlds.checks import Canvas, cell_xy, finish, traversable, with_retries
+from lsp_aig_mj.worlds.world import DEFAULT_INFLATION_M, Room, World, WorldGenerationError
+
+ENV = "parallel"
+SHAPE_CELLS = (200, 210)
+NUM_HALLWAYS = 3
+HALLWAY_CELLS = 11
+HALLWAY_COLS = (22, 188)
+ROOM_ALONG_CELLS = 28
+ROOM_DEEP_CELLS = 20
+DOOR_CELLS = 6
+SLOTS_PER_ROW = 5
+START_MAX_COL = 50
+GOAL_MIN_COL = 140
+MIN_PATH_CELLS = 220
+START_TRIES = 12
+
+
+def generate(
+    seed: int, *, inflation_m: float = DEFAULT_INFLATION_M, max_attempts: int = 8
+) -> World:
+    """The Parallel-Hallway map of ``seed`` (checked; see the module docstring)."""
+    return with_retries(ENV, seed, lambda rng: _build(seed, rng, inflation_m), max_attempts)
+
+
+def hallway_rows(rng: np.random.Generator) -> list[int]:
+    """First row of each hallway: margins and band cores share the spare rows at random."""
+    h, deep = HALLWAY_CELLS, ROOM_DEEP_CELLS
+    fixed = 6 * deep + NUM_HALLWAYS * h + 6
+    spare = SHAPE_CELLS[0] - fixed
+    cores = [int(rng.integers(1, 17)) for _ in range(NUM_HALLWAYS - 1)]
+    margin_top = int(rng.integers(1, spare - sum(cores)))
+    rows = [margin_top + deep + 1]
+    for core in cores:
+        rows.append(rows[-1] + h + 1 + 2 * deep + core + 1)
+    return rows
+
+
+def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
+    canvas = Canvas.blank(SHAPE_CELLS)
+    rows = hallway_rows(rng)
+    c0, c1 = HALLWAY_COLS
+    hallways = [canvas.room("hallway", (r, c0, r + HALLWAY_CELLS, c1), HALLWAY) for r in rows]
+    _room_row(canvas, rng, rows[0] - 1, -1)
+    for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
+        _band(canvas, rng, upper, lower)
+    _room_row(canvas, rng, rows[-1] + HALLWAY_CELLS, +1)
+    map_end = "left" if rng.random() < 0.5 else "right"
+    map_room = None
+    for i, hall in enumerate(hallways):
+        for end in ("left", "right"):
+            is_map = i == 0 and end == map_end
+            room = _end_room(canvas, rng, hall, end, is_map)
+            map_room = room if is_map else map_room
+
+    flip = canvas.flip_rows()
+    map_room, hallways = flip(map_room), [flip(h) for h in hallways][::-1]
+    start_rc, goal_rc = _start_goal(canvas, rng, map_room, inflation_m)
+    world = World(
+        env=ENV,
+        seed=seed,
+        occupancy=canvas.occupancy,
+        semantic=canvas.semantic,
+        rooms=canvas.rooms,
+        start_xy_m=cell_xy(start_rc),
+        start_yaw_rad=float(rng.uniform(-np.pi, np.pi)),
+        goal_xy_m=cell_xy(goal_rc),
+        map_room=map_room,
+        info={"map_room_end": map_end, "hallway_rows": [[h.row0, h.row1] for h in hallways]},
+    )
+    world, _ = finish(world, inflation_m, canvas.doors)
+    _check_layout(world, hallways)
+    return world
+
+
+def _slot_cols(rng: np.random.Generator) -> list[tuple[int, int]]:
+    """Columns of the room slots of one row (1-cell walls between, random offset)."""
+    c0, c1 = HALLWAY_COLS
+    used = SLOTS_PER_ROW * ROOM_ALONG_CELLS + SLOTS_PER_ROW - 1
+    start = c0 + int(rng.integers(0, c1 - c0 - used + 1))
+    step = ROOM_ALONG_CELLS + 1
+    return [(start + k * step, start + k * step + ROOM_ALONG_CELLS) for k in range(SLOTS_PER_ROW)]
+
+
+def _door_cols(rng: np.random.Generator, cols: tuple[int, int]) -> tuple[int, int]:
+    d0 = int(rng.integers(cols[0] + 2, cols[1] - DOOR_CELLS - 1))
+    return d0, d0 + DOOR_CELLS
+
+
+def _room_row(canvas, rng, wall_row: int, direction: int, slots=None, skip=()) -> None:
+    """Dead-end rooms behind the hallway wall ``wall_row``, extending ``direction`` (+1 down)."""
+    r0, r1 = (wall_row + 1, wall_row + 1 + ROOM_DEEP_CELLS)
+    if direction < 0:
+        r0, r1 = wall_row - ROOM_DEEP_CELLS, wall_row
+    for k, cols in enumerate(slots or _slot_cols(rng)):
+        if k in skip:
+            continue
+        canvas.room("dead_end", (r0, cols[0], r1, cols[1]), RED)
+        d0, d1 = _door_cols(rng, cols)
+        canvas.door((wall_row, d0, wall_row + 1, d1), RED)
+
+
+def _band(canvas: Canvas, rng: np.random.Generator, upper: Room, lower: Room) -> None:
+    """Two back-to-back room rows between two hallways; one slot is a through passage."""
+    slots = _slot_cols(rng)
+    passage = int(rng.integers(0, SLOTS_PER_ROW))
+    _room_row(canvas, rng, upper.row1, +1, slots, skip=(passage,))
+    _room_row(canvas, rng, lower.row0 - 1, -1, slots, skip=(passage,))
+    cols = slots[passage]
+    canvas.room("passage", (upper.row1 + 1, cols[0], lower.row0 - 1, cols[1]), RED)
+    for wall_row in (upper.row1, lower.row0 - 1):
+        d0, d1 = _door_cols(rng, cols)
+        canvas.door((wall_row, d0, wall_row + 1, d1), RED)
+
+
+def _end_room(canvas, rng, hall: Room, end: str, is_map: bool) -> Room:
+    """The room closing one end of a hallway (28 across, 20 deep), door in the end wall."""
+    mid = (hall.row0 + hall.row1) // 2
+    r0, r1 = mid - ROOM_ALONG_CELLS // 2, mid + ROOM_ALONG_CELLS // 2
+    if end == "left":
+        wall_c = hall.col0 - 1
+        cols = (wall_c - ROOM_DEEP_CELLS, wall_c)
+    else:
+        wall_c = hall.col1
+        cols = (wall_c + 1, wall_c + 1 + ROOM_DEEP_CELLS)
+    cls = BLUE if is_map else RED
+    room = canvas.room("map_room" if is_map else "dead_end", (r0, cols[0], r1, cols[1]), cls)
+    d0 = int(rng.integers(hall.row0 + 1, hall.row1 - DOOR_CELLS))
+    canvas.door((d0, wall_c, d0 + DOOR_CELLS, wall_c + 1), cls)
+    return room
+
+
+def _start_goal(canvas: Canvas, rng, map_room: Room, inflation_m: float):
+    """Pick the start, then a goal at least ``MIN_PATH_CELLS`` away (retrying the start)."""
+    shape = canvas.occupancy.shape
+    trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
+    cols = np.arange(shape[1])[None, :]
+    regions = [r for r in canvas.rooms if r.kind != "map_room"]
+    for _ in range(START_TRIES):
+        start = _pick_cell(rng, regions, trav & (cols <= START_MAX_COL), p_hallway=0.5)
+        dist = grid.distance_field_cells(trav, np.array([start]))
+        far = trav & (cols >= GOAL_MIN_COL) & np.isfinite(dist) & (dist >= MIN_PATH_CELLS)
+        if far.any():
+            return start, _pick_cell(rng, regions, far, p_hallway=0.4)
+    raise WorldGenerationError(f"no goal {MIN_PATH_CELLS} cells from {START_TRIES} starts")
+
+
+def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tuple[int, int]:
+    """A hallway (probability ``p_hallway``) or room with ``ok`` cells, then one such cell."""
+    usable = [r for r in regions if ok[r.row0 : r.row1, r.col0 : r.col1].any()]
+    halls = [r for r in usable if r.kind == "hallway"]
+    rooms = [r for r in usable if r.kind != "hallway"]
+    if not usable:
+        raise WorldGenerationError("no free cell left to place the start or goal")
+    pool = halls if (halls and (not rooms or rng.random() < p_hallway)) else rooms
+    region = pool[int(rng.integers(0, len(pool)))]
+    cells = np.argwhere(ok[region.row0 : region.row1, region.col0 : region.col1])
+    r, c = cells[int(rng.integers(0, len(cells)))]
+    return int(r + region.row0), int(c + region.col0)
+
+
+def _check_layout(world: World, hallways: list[Room]) -> None:
+    """Parallel-Hallway invariants beyond the common ones."""
+    maps = world.rooms_of("map_room")
+    if len(maps) != 1 or world.map_room != maps[0] or world.map_room.semantic != BLUE:
+        raise WorldGenerationError("there must be exactly one blue map room")
+    top, m = hallways[-1], world.map_room
+    at_end = m.col1 == top.col0 - 1 or m.col0 == top.col1 + 1
+    if not (at_end and m.row0 < top.row1 and top.row0 < m.row1):
+        raise WorldGenerationError("the map room is not at an end of the top hallway")
+    if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
+        raise WorldGenerationError("start or goal column out of its range")
+    if world.info["shortest_path_cells"] < MIN_PATH_CELLS:
+        raise WorldGenerationError(f"shortest path shorter than {MIN_PATH_CELLS} cells")
+    for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
+        spans = [
+            p
+            for p in world.rooms_of("passage")
+            if (p.row0, p.row1) == (upper.row1 + 1, lower.row0 - 1)
+        ]
+        if len(spans) != 1:
+            raise WorldGenerationError("each pair of adjacent hallways needs exactly one passage")
+    if len(world.rooms_of("passage")) != NUM_HALLWAYS - 1:
+        raise WorldGenerationError("a passage does not join adjacent hallways")
+    for d in world.info["doors"]:
+        if sorted((d[2] - d[0], d[3] - d[1])) != [1, DOOR_CELLS]:
+            raise WorldGenerationError(f"door {d} is not {DOOR_CELLS} cells wide")
