@@ -13,13 +13,16 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+LEARNED_PLANNERS = {"lsp_gnn": ("lsp",), "lsp_aig": ("lsp", "voi")}
+"""Learned planners and the ``planner.models`` keys (network kinds) each needs."""
+
 
 class ConfigError(ValueError):
     """Bad scenario input; ``str()`` is the one line to show the user."""
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class EnvironmentConfig(_Strict):
@@ -30,7 +33,7 @@ class EnvironmentConfig(_Strict):
 class SeedsConfig(_Strict):
     """Seed ranges ``[start, stop)``; training and evaluation ranges must not overlap."""
 
-    run: list[int] = Field(default_factory=lambda: [0])
+    run: list[int] = Field(default_factory=lambda: [0], min_length=1)
     train: tuple[int, int] = (0, 200)
     eval: tuple[int, int] = (10_000, 10_100)
 
@@ -125,8 +128,19 @@ class RenderConfig(_Strict):
     video: bool = False
 
 
+class DatagenConfig(_Strict):
+    """Data generation: trials that switch between the known-map and naive planners."""
+
+    mode: Literal["kinematic", "physics"] = "kinematic"
+    control_hz: float = Field(5.0, gt=0, description="kinematic mode: robot moves per tick")
+    lidar_hz: float = Field(5.0, gt=0)
+    replan_hz: float = Field(0.5, gt=0, description="a labelled graph is saved per replan")
+    switch_prob: float = Field(0.2, ge=0, le=1, description="per replan: switch planners")
+    max_sim_time_s: float = Field(600.0, gt=0)
+
+
 class Scenario(_Strict):
-    name: str
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$", description="output folder name")
     environment: EnvironmentConfig
     seeds: SeedsConfig = SeedsConfig()
     planner: PlannerConfig = PlannerConfig()
@@ -138,6 +152,7 @@ class Scenario(_Strict):
     limits: LimitsConfig = LimitsConfig()
     logging: LoggingConfig = LoggingConfig()
     render: RenderConfig = RenderConfig()
+    datagen: DatagenConfig = DatagenConfig()
 
 
 def _first_error(err: ValidationError) -> str:
@@ -178,6 +193,8 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
         data = yaml.safe_load(path.read_text())
     except OSError as err:
         raise ConfigError(f"{path}: cannot read ({err.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text (UTF-8) file") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""

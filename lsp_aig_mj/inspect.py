@@ -11,7 +11,6 @@ A truncated log (killed run) is summarised as far as it goes and reported with
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -19,18 +18,14 @@ import sys
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 import numpy as np
 
+from lsp_aig_mj.cli import OneLineParser
 from lsp_aig_mj.logging.reader import Decision, LogReadError, RunLog, read_run
 
 _BACKGROUND_RGB = (0.24, 0.25, 0.29)
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        self.exit(2, f"error: {message} (see --help)\n")
 
 
 def _fmt(value: object) -> str:
@@ -169,7 +164,7 @@ def render_run(log: RunLog, out: str | Path) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = _Parser(
+    parser = OneLineParser(
         prog="python -m lsp_aig_mj.inspect",
         description="Summarise a run log (run.mcap): topics, counts, duration, outcome, decisions.",
     )

@@ -15,13 +15,24 @@ import signal
 import sys
 from pathlib import Path
 
-from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
+from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.config import LEARNED_PLANNERS, ConfigError, Scenario, load_scenario
 
-PLANNER_NAMES = ("naive", "known")
+PLANNER_NAMES = ("naive", "known", "lsp_gnn", "lsp_aig")
+
+
+def check_model_file(scenario_path: str, key: str, path: str, kind: str) -> None:
+    """Refuse a corrupt or mismatched model before any simulation starts."""
+    from lsp_aig_mj.learning.models import ModelFileError, load_model
+
+    try:
+        load_model(path, kind=kind)
+    except ModelFileError as err:
+        raise ConfigError(f"{scenario_path}: planner.models.{key}: {err}") from None
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(
+    p = OneLineParser(
         prog="python -m lsp_aig_mj.run",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -62,6 +73,10 @@ def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
     for key, path in scenario.planner.models.items():
         if not Path(path).is_file():
             raise ConfigError(f"{args.scenario}: planner.models.{key}: no such file {path}")
+    for key in LEARNED_PLANNERS.get(planner, ()):
+        if key not in scenario.planner.models:
+            raise ConfigError(f"{args.scenario}: planner.models.{key}: required by {planner}")
+        check_model_file(args.scenario, key, scenario.planner.models[key], key)
     seeds = args.seed if args.seed else list(scenario.seeds.run)
     if any(s < 0 for s in seeds):
         raise ConfigError("--seed: seeds must be >= 0")
@@ -81,10 +96,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         scenario, planner, seeds, out = validate(args)
         if scenario.render.enabled:
-            from lsp_aig_mj.render.offscreen import RenderBackendError, select_backend
+            from lsp_aig_mj.render.offscreen import (
+                RenderBackendError,
+                probe_backend,
+                select_backend,
+            )
 
             try:
                 select_backend(scenario.render.backend)
+                probe_backend()
             except RenderBackendError as err:
                 raise ConfigError(f"{args.scenario}: render.backend: {err}") from None
     except ConfigError as err:
@@ -92,6 +112,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     from lsp_aig_mj.trial import STOP, TrialSpec, run_trial, trial_dir
+
+    STOP.clear()
 
     def _stop(signum, frame):  # noqa: ARG001
         STOP.set()

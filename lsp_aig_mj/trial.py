@@ -15,13 +15,14 @@ import json
 import os
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from lsp_aig_mj import __version__
-from lsp_aig_mj.config import Scenario
+from lsp_aig_mj.config import LEARNED_PLANNERS, Scenario
 from lsp_aig_mj.control import (
     PurePursuitConfig,
     RecoveryConfig,
@@ -43,11 +44,44 @@ STOP = threading.Event()
 
 @dataclass
 class TrialSpec:
+    """What to run. ``mode="kinematic"`` moves the robot along its plan without
+    dynamics (same MuJoCo lidar and mapping; data generation's fast mode).
+    ``on_replan(time_s, partial_map, pose, plan, planner)`` is called after
+    every replan; ``planner_obj`` replaces the named planner (data generation)."""
+
     scenario: Scenario
     planner: str
     seed: int
     out_dir: Path
     scenario_path: str = ""
+    mode: str = "physics"
+    on_replan: Callable | None = None
+    planner_obj: object | None = None
+
+
+class KinematicMover:
+    """Moves the robot along the current path at a fixed speed by teleporting it."""
+
+    SPACING_M = 0.05
+
+    def __init__(self) -> None:
+        self.path = np.zeros((0, 2))
+        self.index = 0
+
+    def set_path(self, path_xy_m: np.ndarray) -> None:
+        self.path = resample_path(path_xy_m, self.SPACING_M) if len(path_xy_m) > 1 else path_xy_m
+        self.index = 0
+
+    def advance(self, sim: Sim, distance_m: float, dt_s: float) -> None:
+        if len(self.path) > 1:
+            n = max(1, int(round(distance_m / self.SPACING_M)))
+            new = min(self.index + n, len(self.path) - 1)
+            a, b = self.path[max(new - 1, 0)], self.path[new]
+            yaw = float(np.arctan2(b[1] - a[1], b[0] - a[0])) if new > 0 else sim.pose().yaw_rad
+            self.index = new
+            sim.place(Pose2D(float(b[0]), float(b[1]), yaw), dt_s)
+        else:
+            sim.place(sim.pose(), dt_s)
 
 
 def trial_dir(out_root: Path, scenario: Scenario, planner: str, seed: int) -> Path:
@@ -78,6 +112,11 @@ def build_planner(scenario: Scenario, planner: str, world: World):
     )
     if planner == "known":
         return make_planner("known", known_occupancy=world.occupancy, **common)
+    if planner in LEARNED_PLANNERS:
+        models = scenario.planner.models
+        voi = models.get("voi") if planner == "lsp_aig" else None
+        return make_planner(planner, model_path=models["lsp"], voi_model_path=voi,
+                            max_frontiers=p.max_frontiers, **common)  # fmt: skip
     return make_planner(planner, **common)
 
 
@@ -121,8 +160,10 @@ def run_trial(spec: TrialSpec) -> dict:
     rng = np.random.default_rng(spec.seed)
     sim = Sim(world, sc.robot, sc.lidar, sc.rates.physics_dt_s, rng=rng)
     pmap = PartialMap(world.shape_cells, world.resolution_m)
-    planner = build_planner(sc, spec.planner, world)
+    planner = spec.planner_obj or build_planner(sc, spec.planner, world)
     planner.reset()
+    kinematic = spec.mode == "kinematic"
+    mover = KinematicMover()
     controller = RegulatedPurePursuit(controller_config(sc))
     supervisor = Supervisor(
         RecoveryConfig(
@@ -193,8 +234,18 @@ def run_trial(spec: TrialSpec) -> dict:
                 replans += 1
                 need_replan = False
                 controller.set_path(plan.path_xy_m)
+                mover.set_path(plan.path_xy_m)
                 supervisor.note_plan(plan.chosen_frontier_id)
                 log.plan(t, plan, replan_ms[-1])
+                if spec.on_replan is not None:
+                    spec.on_replan(t, pmap, pose, plan, planner)
+            if kinematic:
+                mover.advance(sim, controller.config.desired_speed_mps * tick_s, tick_s)
+                xy = sim.pose().xy
+                cost_m += float(np.hypot(*(xy - prev_xy)))
+                prev_xy = xy
+                log.tick(sim.time_s, sim.pose(), (0.0, 0.0), pmap, cost_m)
+                continue
             v, w = sim.velocity()
             cmd = supervisor.command(t, pose, v)
             if cmd is None:
@@ -231,7 +282,10 @@ def run_trial(spec: TrialSpec) -> dict:
             "map_revealed": map_revealed,
             "recoveries": supervisor.recoveries,
             "shortest_path_m": world.info.get("shortest_path_m"),
-            "models": {},
+            "models": {
+                key: {"file": path, "sha256": file_sha256(path)}
+                for key, path in sorted(sc.planner.models.items())
+            },
             "mcap": str(out / "run.mcap") if sc.logging.enabled else None,
         }
         log.event(sim.time_s, f"termination: {termination}", kind="termination")

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 
+from lsp_aig_mj.cli import OneLineParser
 from lsp_aig_mj.config import ConfigError, load_scenario
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m lsp_aig_mj.bench", description=__doc__)
+    parser = OneLineParser(prog="python -m lsp_aig_mj.bench", description=__doc__)
     sub = parser.add_subparsers(dest="what", required=True)
     p_sim = sub.add_parser("sim", help="physics + lidar + mapping loop against MuJoCo's own cost")
     p_sim.add_argument("--scenario", default="scenarios/parallel.yaml")

@@ -35,6 +35,19 @@ def select_backend(backend: str) -> None:
     os.environ["PYOPENGL_PLATFORM"] = backend
 
 
+def probe_backend() -> None:
+    """Open and free a tiny GL context, so a missing backend is refused before a trial."""
+    import mujoco
+
+    try:
+        ctx = mujoco.GLContext(16, 16)
+        ctx.make_current()
+        ctx.free()
+    except Exception as err:  # the error type depends on the backend
+        backend = os.environ.get("MUJOCO_GL", "default")
+        raise RenderBackendError(f"cannot open a {backend} GL context: {err}") from None
+
+
 def encode_png(rgb: np.ndarray) -> bytes:
     """An ``(h, w, 3)`` uint8 image as PNG bytes."""
     from PIL import Image  # Pillow comes with matplotlib

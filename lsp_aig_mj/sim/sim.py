@@ -105,6 +105,12 @@ class Sim:
         self.data.qvel[self._root_qvel : self._root_qvel + 6] = 0.0
         mujoco.mj_kinematics(self.model, self.data)
 
+    def place(self, pose: Pose2D, dt_s: float) -> None:
+        """Kinematic mode: put the robot at ``pose`` and advance the clock by ``dt_s``."""
+        self.teleport(pose)
+        self.odometry = pose
+        self.data.time += dt_s
+
     def command(self, v_mps: float, omega_radps: float) -> None:
         c = self.robot_cfg
         v = float(np.clip(v_mps, -c.max_speed_mps, c.max_speed_mps))
