@@ -6,6 +6,7 @@
 from lsp_aig_mj.planning.base import PLANNERS, Plan, Planner, make_planner, register_planner
 from lsp_aig_mj.planning.frontiers import Frontier, FrontierTracker, detect_frontiers
 from lsp_aig_mj.planning.known import KnownMapPlanner
+from lsp_aig_mj.planning.lsp_gnn import LspAigPlanner, LspGnnPlanner
 from lsp_aig_mj.planning.naive import NaivePlanner
 
 __all__ = [
@@ -13,6 +14,8 @@ __all__ = [
     "Frontier",
     "FrontierTracker",
     "KnownMapPlanner",
+    "LspAigPlanner",
+    "LspGnnPlanner",
     "NaivePlanner",
     "Plan",
     "Planner",

@@ -1,0 +1,219 @@
+"""``python -m lsp_aig_mj.datagen SCENARIO.yaml --seeds A:B``: labelled graphs from trials.
+
+Each seed is one trial whose robot switches between the known-map planner and
+the naive planner (REFERENCE: diversifies the partial maps), with the same
+MuJoCo lidar and mapping as ``run``. At every replan the partial map becomes a
+graph (:mod:`lsp_aig_mj.learning.graph`) whose subgoal nodes carry P_S, R_S,
+R_E labels from the known map (:mod:`lsp_aig_mj.learning.labels`). The fast
+kinematic mode (robot moved along the plan without dynamics) is the default;
+``--set datagen.mode=physics`` runs the full dynamics.
+
+Output: ``OUT/graphs/seed_<N>.pt`` per finished seed and ``OUT/manifest.json``.
+Finished seeds are skipped, so a killed run resumes. Workers are spawned
+processes with one BLAS/torch thread each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
+
+
+def parse_seed_range(text: str) -> range:
+    try:
+        a, b = (int(v) for v in text.split(":"))
+    except ValueError:
+        raise ConfigError(f"--seeds {text!r}: expected A:B (integers)") from None
+    if a < 0 or b <= a:
+        raise ConfigError(f"--seeds {text!r}: expected 0 <= A < B")
+    return range(a, b)
+
+
+def datagen_scenario(sc: Scenario) -> Scenario:
+    """The scenario as data generation runs it: its datagen rates, no logging, no rendering."""
+    d = sc.datagen
+    return sc.model_copy(
+        update={
+            "rates": sc.rates.model_copy(
+                update={
+                    "control_hz": d.control_hz,
+                    "lidar_hz": d.lidar_hz,
+                    "replan_hz": d.replan_hz,
+                }
+            ),
+            "limits": sc.limits.model_copy(update={"max_sim_time_s": d.max_sim_time_s}),
+            "logging": sc.logging.model_copy(update={"enabled": False}),
+            "render": sc.render.model_copy(update={"enabled": False}),
+        }
+    )
+
+
+def sample_from(graph, labels) -> dict:
+    """One training sample (dict of tensors, see :mod:`lsp_aig_mj.learning.dataset`)."""
+    import torch
+
+    n = len(graph.x)
+    mask = np.zeros(n, bool)
+    ps, rs, re = np.zeros(n, np.float32), np.zeros(n, np.float32), np.zeros(n, np.float32)
+    for lab in labels:
+        node = graph.subgoal_node.get(lab.frontier_id)
+        if node is None:
+            continue
+        mask[node] = True
+        ps[node] = float(lab.is_success)
+        rs[node] = lab.r_s_m
+        re[node] = lab.r_e_m
+    return {
+        "x": torch.from_numpy(graph.x),
+        "edge_index": torch.from_numpy(graph.edge_index),
+        "edge_attr": torch.from_numpy(graph.edge_attr),
+        "subgoal_mask": torch.from_numpy(mask),
+        "ps": torch.from_numpy(ps),
+        "rs": torch.from_numpy(rs),
+        "re": torch.from_numpy(re),
+    }
+
+
+def generate_seed(scenario: Scenario, seed: int, out_root: Path) -> int:
+    """Run one datagen trial and write its seed file; returns the number of graphs."""
+    from lsp_aig_mj.learning.dataset import write_seed
+    from lsp_aig_mj.learning.graph import build_graph
+    from lsp_aig_mj.learning.labels import label_frontiers
+    from lsp_aig_mj.planning.mixed import MixedPlanner
+    from lsp_aig_mj.trial import TrialSpec, run_trial
+    from lsp_aig_mj.worlds import generate
+
+    sc = datagen_scenario(scenario)
+    world = generate(sc.environment.name, seed, **sc.environment.params)
+    planner = MixedPlanner(
+        world.occupancy, np.random.default_rng([seed, 7]), sc.datagen.switch_prob,
+        resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
+        min_frontier_size_m=sc.planning.min_frontier_size_m,
+    )  # fmt: skip
+    goal = np.asarray(world.goal_xy_m)
+    samples: list[dict] = []
+
+    def on_replan(time_s, pmap, pose, plan, _planner) -> None:
+        frontiers = plan.frontiers
+        if not frontiers or plan.goal_in_known_space:
+            return
+        labels = label_frontiers(
+            world.occupancy, pmap, frontiers, pose.xy, goal, inflation_m=sc.planning.inflation_m
+        )
+        graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m)
+        samples.append(sample_from(graph, labels))
+
+    tmp = out_root / "trials" / f"seed_{seed:06d}"
+    spec = TrialSpec(sc, "datagen", seed, tmp, mode=sc.datagen.mode, on_replan=on_replan,
+                     planner_obj=planner)  # fmt: skip
+    run_trial(spec)
+    write_seed(out_root, seed, samples)
+    return len(samples)
+
+
+def _worker_init() -> None:
+    os.environ["OMP_NUM_THREADS"] = "1"
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
+    import torch
+
+    torch.set_num_threads(1)
+
+
+def _work(args: tuple[Scenario, int, str]) -> tuple[int, int, float]:
+    scenario, seed, out = args
+    t0 = time.perf_counter()
+    n = generate_seed(scenario, seed, Path(out))
+    return seed, n, time.perf_counter() - t0
+
+
+def run_datagen(
+    scenario: Scenario,
+    seeds: range,
+    out_root: Path,
+    workers: int = 1,
+    progress: bool = True,
+    command: str = "",
+) -> dict:
+    """Generate every unfinished seed; returns (and writes) the manifest."""
+    from tqdm import tqdm
+
+    from lsp_aig_mj.learning.dataset import finished_seeds, read_seed, seed_file, write_manifest
+
+    out_root.mkdir(parents=True, exist_ok=True)
+    todo = [s for s in seeds if s not in finished_seeds(out_root)]
+    t0 = time.perf_counter()
+    jobs = [(scenario, s, str(out_root)) for s in todo]
+    bar = tqdm(total=len(seeds), initial=len(seeds) - len(todo), desc="datagen", unit="trial",
+               disable=not progress)  # fmt: skip
+    if workers <= 1:
+        _worker_init()
+        for job in jobs:
+            _work(job)
+            bar.update(1)
+    else:
+        with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+            for _ in pool.imap_unordered(_work, jobs):
+                bar.update(1)
+    bar.close()
+    done = sorted(s for s in finished_seeds(out_root) if s in seeds)
+    counts = {s: len(read_seed(seed_file(out_root, s))) for s in done}
+    manifest = {
+        "scenario": scenario.name,
+        "environment": scenario.environment.name,
+        "command": command,
+        "seeds": [seeds.start, seeds.stop],
+        "finished_seeds": len(done),
+        "graphs": int(sum(counts.values())),
+        "mode": scenario.datagen.mode,
+        "wall_time_s_this_run": round(time.perf_counter() - t0, 1),
+        "workers": workers,
+    }
+    write_manifest(out_root, manifest)
+    return manifest
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = OneLineParser(
+        prog="python -m lsp_aig_mj.datagen",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scenario")
+    p.add_argument("--seeds", required=True, help="A:B, the half-open seed range")
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--out", help="dataset folder (default data/<scenario>/lsp)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario, args.overrides)
+        seeds = parse_seed_range(args.seeds)
+        if args.workers < 1:
+            raise ConfigError(f"--workers {args.workers}: must be >= 1")
+        a, b = scenario.seeds.eval
+        if seeds.start < b and a < seeds.stop:
+            raise ConfigError(f"--seeds {args.seeds}: overlaps the evaluation seeds [{a}, {b})")
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    out = Path(args.out or f"data/{scenario.name}/lsp")
+    command = "python -m lsp_aig_mj.datagen " + " ".join(argv if argv is not None else sys.argv[1:])
+    manifest = run_datagen(scenario, seeds, out, args.workers, not args.no_progress, command)
+    print(
+        f"{out}: {manifest['finished_seeds']} seeds, {manifest['graphs']} graphs "
+        f"({manifest['wall_time_s_this_run']:.0f} s)"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,535 @@
+"""The LSP-GNN input graph of a partial map (REFERENCE "LSP-GNN graph").
+
+Construction, in order:
+
+1. *Space*: every cell of the partial map that is not occupied (free or
+   unknown, no inflation). Each frontier's cells are blocked except two: its
+   subgoal cell and the frontier cell nearest it (lab idea: otherwise the
+   skeleton of free + unknown space crosses a frontier anywhere, or runs along
+   it; with the frontier closed but for a two-cell gap every skeleton branch
+   into the unknown leaves through the subgoal).
+2. *Skeleton*: ``skimage.morphology.skeletonize`` of that space, kept only on
+   observed free cells.
+3. *Skeleton vertices*: endpoints (one skeleton neighbour), junctions (three or
+   more; adjacent junction pixels merge into one vertex at the pixel nearest
+   their centroid), isolated pixels, one pixel of each closed loop without
+   junctions, and points every about ``node_spacing_cells`` of arc length along
+   each branch (a branch of length ``L`` is cut into ``max(1, round(L /
+   spacing))`` equal pieces, at least 2 when it would duplicate an edge and 3
+   for a loop). Edges join consecutive vertices along the skeleton; the edge
+   feature is the skeleton arc length in metres. Short artefacts are dropped:
+   self-loops and duplicate branches with fewer than :data:`MIN_LOOP_INTERIOR`
+   interior pixels.
+4. *Subgoal nodes*: one per frontier at its subgoal cell, joined to the
+   skeleton vertex geodesically nearest through observed free space (one
+   multi-source MCP field from all vertices; edge feature = that distance).
+   When no vertex is reachable that way, the Euclidean-nearest vertex is used;
+   with no skeleton vertex at all the subgoal is joined only to the goal.
+5. *Goal node* at the goal, joined to every other node. Its edge feature is the
+   node's optimistic goal distance with ``goal_distance="geodesic"`` (the
+   default): through the naive planner's grid, unknown counted free and cells
+   within ``inflation_m`` of an observed wall blocked (one MCP field; the goal
+   is attached like the planners do; a node in the inflation band is entered by
+   one step from a neighbour or else attached the same way,
+   :func:`~lsp_aig_mj.planning.distances.attach_cell`); or the straight-line
+   distance with ``"euclidean"``. Nodes the geodesic field does not reach (a
+   corridor narrower than the inflation, a closed room) fall back to the
+   straight line.
+
+Node features (7, float32): one-hot of the node's semantic class (wall,
+hallway, red, blue; all zeros if unknown), number of neighbours excluding the
+goal edge, is-subgoal, is-goal. A skeleton vertex takes its cell's class when
+the partial map knows it and otherwise, like a subgoal node (whose cell is
+unknown), the most frequent known class among the observed free cells of the
+``(2 r + 1)^2`` window around it (``r = class_radius_cells``; ties -> lower
+class code). The goal node's class is all zeros.
+
+Node order: skeleton vertices (discovery order: raster order of their first
+pixel), then subgoal nodes in the order of ``frontiers``, then the goal node
+last. Edges are undirected (both directions in ``edge_index``) and sorted by
+(source, target). The construction is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from skimage.graph import MCP_Geometric
+from skimage.morphology import skeletonize
+
+from lsp_aig_mj.grid import FREE, NUM_CLASSES, OCCUPIED, cell_to_xy, xy_to_cell
+from lsp_aig_mj.mapping.partial_map import PartialMap
+from lsp_aig_mj.planning.distances import (
+    DEFAULT_INFLATION_M,
+    attach_cell,
+    field_from_cell,
+    make_planning_grid,
+)
+from lsp_aig_mj.planning.frontiers import Frontier
+
+DEFAULT_NODE_SPACING_CELLS = 6
+"""Target arc length (cells) between consecutive skeleton vertices along a branch."""
+
+DEFAULT_CLASS_RADIUS_CELLS = 2
+"""Half-width (cells) of the window a node's semantic class is voted in."""
+
+MIN_LOOP_INTERIOR = 4
+"""Self-loops / duplicate branches with fewer interior pixels are skeleton artefacts."""
+
+NUM_NODE_FEATURES = NUM_CLASSES + 3
+FEATURE_NEIGHBOURS = NUM_CLASSES
+FEATURE_IS_SUBGOAL = NUM_CLASSES + 1
+FEATURE_IS_GOAL = NUM_CLASSES + 2
+
+_OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+_EIGHT = np.ones((3, 3), dtype=bool)
+_SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(eq=False)
+class PartialMapGraph:
+    """The GNN input graph (numpy); see the module docstring for its construction.
+
+    ``node_rc`` are the nodes' cells (the goal node's is the goal cell, possibly
+    off the grid); ``frontier_ids[k]`` is the frontier id of subgoal node
+    ``num_skeleton_nodes + k``; ``subgoal_node`` maps frontier id -> node index.
+    """
+
+    node_xy_m: np.ndarray
+    node_rc: np.ndarray
+    x: np.ndarray
+    edge_index: np.ndarray
+    edge_attr: np.ndarray
+    subgoal_node: dict[int, int]
+    goal_node: int
+    frontier_ids: np.ndarray
+    num_skeleton_nodes: int
+
+    @property
+    def num_nodes(self) -> int:
+        return int(len(self.x))
+
+    @property
+    def num_edges(self) -> int:
+        """Directed edges (twice the undirected count)."""
+        return int(self.edge_index.shape[1])
+
+    @property
+    def is_subgoal(self) -> np.ndarray:
+        return self.x[:, FEATURE_IS_SUBGOAL] > 0.5
+
+    @property
+    def node_frontier_id(self) -> np.ndarray:
+        """Per node, the frontier id of a subgoal node, ``-1`` for the others."""
+        out = np.full(self.num_nodes, -1, dtype=np.int64)
+        k = len(self.frontier_ids)
+        out[self.num_skeleton_nodes : self.num_skeleton_nodes + k] = self.frontier_ids
+        return out
+
+
+def skeleton_mask(partial_map: PartialMap, frontiers: list[Frontier]) -> np.ndarray:
+    """Skeleton of free + unknown space (frontiers closed but for two cells), on observed free."""
+    occ = partial_map.occupancy
+    space = occ != OCCUPIED
+    for f in frontiers:
+        cells = np.asarray(f.cells, dtype=np.int64).reshape(-1, 2)
+        space[cells[:, 0], cells[:, 1]] = False
+        sub = np.asarray(f.subgoal_rc, dtype=np.int64)
+        keep = [sub]
+        if len(cells) > 1:
+            d2 = ((cells - sub) ** 2).sum(axis=1)
+            d2[(cells == sub).all(axis=1)] = np.iinfo(np.int64).max
+            keep.append(cells[int(np.argmin(d2))])
+        for r, c in keep:
+            space[r, c] = occ[r, c] != OCCUPIED
+    return skeletonize(space) & (occ == FREE)
+
+
+def build_graph(
+    partial_map: PartialMap,
+    frontiers: list[Frontier],
+    goal_xy_m,
+    node_spacing_cells: float = DEFAULT_NODE_SPACING_CELLS,
+    class_radius_cells: int = DEFAULT_CLASS_RADIUS_CELLS,
+    goal_distance: str = "geodesic",
+    inflation_m: float = DEFAULT_INFLATION_M,
+) -> PartialMapGraph:
+    """The :class:`PartialMapGraph` of ``partial_map`` with one subgoal node per frontier.
+
+    Frontier ids must be unique (track them with a FrontierTracker first).
+    """
+    if goal_distance not in ("geodesic", "euclidean"):
+        raise ValueError(f"goal_distance must be 'geodesic' or 'euclidean', got {goal_distance!r}")
+    ids = [int(f.id) for f in frontiers]
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"frontier ids must be unique (got {ids}); use a FrontierTracker")
+    res = partial_map.resolution_m
+    occ = partial_map.occupancy
+
+    skel = skeleton_mask(partial_map, frontiers)
+    vert_rc, sk_edges = _skeleton_graph(skel, float(node_spacing_cells))
+    V = len(vert_rc)
+    F = len(frontiers)
+    edges = list(sk_edges)  # (u, v, length in cells)
+
+    # Subgoal nodes: joined to the geodesically nearest vertex through observed free space.
+    sub_rc = np.array([f.subgoal_rc for f in frontiers], dtype=np.int64).reshape(-1, 2)
+    if V and F:
+        for k, (vi, dist) in enumerate(_attach_subgoals(occ == FREE, vert_rc, sub_rc)):
+            edges.append((vi, V + k, dist))
+
+    goal_xy = np.asarray(goal_xy_m, dtype=float)[:2]
+    goal_rc = xy_to_cell(goal_xy, res).astype(np.int64)
+    node_rc = np.concatenate([vert_rc, sub_rc, goal_rc[None, :]]).astype(np.int64)
+    node_xy = np.concatenate([cell_to_xy(node_rc[:-1], res).reshape(-1, 2), goal_xy[None, :]])
+    N = V + F + 1
+    goal_node = N - 1
+
+    # Goal edges.
+    others = np.arange(N - 1)
+    euclid = np.linalg.norm(node_xy[:-1] - goal_xy, axis=1) / res
+    goal_len = euclid
+    if goal_distance == "geodesic" and N > 1:
+        geo = _goal_distances(occ, res, inflation_m, goal_rc, node_rc[:-1])
+        goal_len = np.where(np.isfinite(geo), geo, euclid)
+
+    # Features.
+    x = np.zeros((N, NUM_NODE_FEATURES), dtype=np.float32)
+    cls = _node_classes(partial_map, node_rc[:-1], V, int(class_radius_cells))
+    known = cls >= 0
+    x[np.flatnonzero(known), cls[known]] = 1.0
+    degree = np.zeros(N, dtype=np.int64)
+    if edges:
+        e = np.array([(u, v) for u, v, _ in edges], dtype=np.int64)
+        np.add.at(degree, e.ravel(), 1)
+    x[:, FEATURE_NEIGHBOURS] = degree
+    x[V : V + F, FEATURE_IS_SUBGOAL] = 1.0
+    x[goal_node, FEATURE_IS_GOAL] = 1.0
+
+    src = [u for u, _, _ in edges] + list(others)
+    dst = [v for _, v, _ in edges] + [goal_node] * (N - 1)
+    length = [w for _, _, w in edges] + list(goal_len)
+    src, dst = np.asarray(src, np.int64), np.asarray(dst, np.int64)
+    length = np.asarray(length, float) * res
+    s = np.concatenate([src, dst])
+    t = np.concatenate([dst, src])
+    w = np.concatenate([length, length])
+    order = np.lexsort((t, s))
+    return PartialMapGraph(
+        node_xy_m=node_xy,
+        node_rc=node_rc,
+        x=x,
+        edge_index=np.stack([s[order], t[order]]).astype(np.int64),
+        edge_attr=w[order].astype(np.float32).reshape(-1, 1),
+        subgoal_node={fid: V + k for k, fid in enumerate(ids)},
+        goal_node=goal_node,
+        frontier_ids=np.asarray(ids, dtype=np.int64),
+        num_skeleton_nodes=V,
+    )
+
+
+def node_targets(graph: PartialMapGraph, labels) -> tuple[np.ndarray, np.ndarray]:
+    """Per-node LSP targets ``(N, 3)`` float32 ``[prob_success, r_s_m, r_e_m]`` and a mask.
+
+    ``labels`` are :class:`~lsp_aig_mj.learning.labels.FrontierLabels`; the mask
+    (bool ``(N,)``) is True on the subgoal nodes that got a label.
+    """
+    y = np.zeros((graph.num_nodes, 3), dtype=np.float32)
+    mask = np.zeros(graph.num_nodes, dtype=bool)
+    for lab in labels:
+        node = graph.subgoal_node.get(int(lab.frontier_id))
+        if node is None:
+            continue
+        y[node] = (lab.prob_success, lab.r_s_m, lab.r_e_m)
+        mask[node] = True
+    return y, mask
+
+
+def to_pyg(graph: PartialMapGraph, y=None, **node_attrs):
+    """A ``torch_geometric.data.Data`` of the graph (torch is imported here only).
+
+    Attributes: ``x`` (N, 7) float32, ``edge_index`` (2, E) int64, ``edge_attr``
+    (E, 1) float32, ``pos`` (N, 2) float32 metres, ``is_subgoal`` (N,) bool,
+    ``frontier_id`` (N,) int64 (``-1`` off subgoals), ``y`` when given, and any
+    extra per-node arrays passed as keywords (numpy arrays become tensors).
+    """
+    import torch
+    from torch_geometric.data import Data
+
+    def tensor(value):
+        if isinstance(value, torch.Tensor):
+            return value
+        return torch.from_numpy(np.ascontiguousarray(value))
+
+    data = Data(
+        x=torch.from_numpy(graph.x.copy()),
+        edge_index=torch.from_numpy(graph.edge_index.copy()),
+        edge_attr=torch.from_numpy(graph.edge_attr.copy()),
+        pos=torch.from_numpy(graph.node_xy_m.astype(np.float32)),
+        is_subgoal=torch.from_numpy(graph.is_subgoal.copy()),
+        frontier_id=torch.from_numpy(graph.node_frontier_id),
+    )
+    if y is not None:
+        data.y = tensor(y)
+    for key, value in node_attrs.items():
+        data[key] = tensor(value)
+    return data
+
+
+# ---------------------------------------------------------------- internals
+
+
+def _skeleton_graph(
+    skel: np.ndarray, spacing: float
+) -> tuple[np.ndarray, list[tuple[int, int, float]]]:
+    """Vertices ``(V, 2)`` and edges ``(u, v, arc length in cells)`` of a skeleton image."""
+    rows, cols = skel.shape
+    pix = np.argwhere(skel)  # raster order
+    P = len(pix)
+    if P == 0:
+        return np.zeros((0, 2), dtype=np.int64), []
+    index = np.full((rows + 2, cols + 2), -1, dtype=np.int64)
+    index[pix[:, 0] + 1, pix[:, 1] + 1] = np.arange(P)
+    nbr = np.stack(
+        [index[pix[:, 0] + 1 + dr, pix[:, 1] + 1 + dc] for dr, dc in _OFFSETS], axis=1
+    )  # (P, 8)
+    degree = (nbr >= 0).sum(axis=1)
+
+    # Vertex clusters: each junction blob (8-connected pixels of degree >= 3) is one
+    # cluster; every other pixel of degree != 2 is its own cluster.
+    junction = np.zeros(skel.shape, dtype=bool)
+    jmask = degree >= 3
+    junction[pix[jmask, 0], pix[jmask, 1]] = True
+    blob, _ = ndimage.label(junction, structure=_EIGHT)
+    cluster = np.full(P, -1, dtype=np.int64)  # pixel -> cluster id
+    members: list[list[int]] = []
+    blob_cluster: dict[int, int] = {}
+    for p in np.flatnonzero(degree != 2):
+        if degree[p] >= 3:
+            b = int(blob[pix[p, 0], pix[p, 1]])
+            if b not in blob_cluster:
+                blob_cluster[b] = len(members)
+                members.append([])
+            cid = blob_cluster[b]
+        else:
+            cid = len(members)
+            members.append([])
+        cluster[p] = cid
+        members[cid].append(int(p))
+
+    nbr_l = nbr.tolist()
+    pix_l = pix.tolist()
+    cluster_l = cluster.tolist()
+    vertices: list[tuple[int, int]] = []
+    cluster_vertex: list[int] = []
+    for mem in members:
+        pts = pix[mem]
+        centre = pts.mean(axis=0)
+        best = mem[int(np.argmin(((pts - centre) ** 2).sum(axis=1)))]
+        cluster_vertex.append(len(vertices))
+        vertices.append((pix_l[best][0], pix_l[best][1]))
+
+    edges: list[tuple[int, int, float]] = []
+    seen_pairs: set[tuple[int, int]] = set()
+    used_steps: set[tuple[int, int]] = set()
+    visited = np.zeros(P, dtype=bool)
+    visited[cluster >= 0] = True
+
+    def rep_offset(cid: int, p: int) -> float:
+        vr, vc = vertices[cluster_vertex[cid]]
+        return math.hypot(pix_l[p][0] - vr, pix_l[p][1] - vc)
+
+    def add_branch(c0: int, c1: int, path: list[int]) -> None:
+        interior = len(path) - 2
+        pair = (min(c0, c1), max(c0, c1))
+        duplicate = pair in seen_pairs
+        if (c0 == c1 or duplicate) and interior < MIN_LOOP_INTERIOR:
+            return
+        pts = np.asarray([pix_l[p] for p in path], dtype=float)
+        steps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        arc = np.concatenate([[0.0], np.cumsum(steps)]) + rep_offset(c0, path[0])
+        total = float(arc[-1]) + rep_offset(c1, path[-1])
+        k = max(1, int(round(total / spacing)))
+        if c0 == c1:
+            k = max(k, 3)
+        elif duplicate:
+            k = max(k, 2)
+        k = min(k, interior + 1)
+        chain = [cluster_vertex[c0]]
+        chain_s = [0.0]
+        last = 0
+        for j in range(1, k):
+            target = j * total / k
+            i = int(np.argmin(np.abs(arc[1:-1] - target))) + 1
+            i = max(i, last + 1)
+            if i >= len(path) - 1 - (k - 1 - j):
+                i = len(path) - 1 - (k - j)
+            if i <= last:
+                continue
+            last = i
+            chain.append(len(vertices))
+            vertices.append((pix_l[path[i]][0], pix_l[path[i]][1]))
+            chain_s.append(float(arc[i]))
+        chain.append(cluster_vertex[c1])
+        chain_s.append(total)
+        for a in range(len(chain) - 1):
+            edges.append((chain[a], chain[a + 1], chain_s[a + 1] - chain_s[a]))
+        seen_pairs.add(pair)
+
+    def walk(start: int, first: int) -> list[int]:
+        path = [start, first]
+        prev, cur = start, first
+        for _ in range(P + 1):
+            if cluster_l[cur] >= 0:
+                break
+            visited[cur] = True
+            nxt = -1
+            for q in nbr_l[cur]:
+                if q >= 0 and q != prev:
+                    nxt = q
+                    break
+            if nxt < 0:
+                break
+            path.append(nxt)
+            prev, cur = cur, nxt
+        return path
+
+    for p in np.flatnonzero(cluster >= 0).tolist():
+        for q in nbr_l[p]:
+            if q < 0 or (p, q) in used_steps:
+                continue
+            if cluster_l[q] >= 0:
+                if cluster_l[q] != cluster_l[p] and p < q:
+                    add_branch(cluster_l[p], cluster_l[q], [p, q])
+                continue
+            path = walk(p, q)
+            used_steps.add((p, q))
+            used_steps.add((path[-1], path[-2]))
+            if cluster_l[path[-1]] >= 0:
+                add_branch(cluster_l[p], cluster_l[path[-1]], path)
+
+    # Closed loops without any vertex pixel: seed one at the loop's first pixel.
+    for p in np.flatnonzero(~visited).tolist():
+        if visited[p]:
+            continue
+        visited[p] = True
+        cid = len(cluster_vertex)
+        cluster_l[p] = cid
+        cluster_vertex.append(len(vertices))
+        vertices.append((pix_l[p][0], pix_l[p][1]))
+        q = next(n for n in nbr_l[p] if n >= 0)
+        path = walk(p, q)
+        if path[-1] == p:
+            add_branch(cid, cid, path)
+    return np.asarray(vertices, dtype=np.int64).reshape(-1, 2), edges
+
+
+def _attach_subgoals(
+    free: np.ndarray, vert_rc: np.ndarray, sub_rc: np.ndarray
+) -> list[tuple[int, float]]:
+    """For each subgoal cell, (nearest vertex, distance in cells) through ``free`` cells.
+
+    One multi-source MCP from all vertices that stops once every free neighbour
+    of every subgoal is settled (subgoals usually lie a few cells from a vertex).
+    """
+    rows, cols = free.shape
+    ends = {
+        (r + dr, c + dc)
+        for r, c in sub_rc.tolist()
+        for dr, dc in _OFFSETS
+        if 0 <= r + dr < rows and 0 <= c + dc < cols and free[r + dr, c + dc]
+    }
+    cum = np.full(free.shape, np.inf)
+    mcp = None
+    if ends:
+        costs = np.where(free, 1.0, np.inf)
+        costs[vert_rc[:, 0], vert_rc[:, 1]] = 1.0
+        mcp = MCP_Geometric(costs, fully_connected=True)
+        cum, _ = mcp.find_costs(
+            [tuple(v) for v in vert_rc.tolist()], sorted(ends), find_all_ends=True
+        )
+        cum = np.asarray(cum)
+    vertex_of = {tuple(v): i for i, v in enumerate(vert_rc.tolist())}
+    out = []
+    for r, c in sub_rc.tolist():
+        best, best_cell = np.inf, None
+        for dr, dc in [(0, 0), *_OFFSETS]:
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < free.shape[0] and 0 <= cc < free.shape[1]:
+                d = cum[rr, cc] + (_SQRT2 if dr and dc else float(bool(dr or dc)))
+                if d < best:
+                    best, best_cell = d, (rr, cc)
+        if mcp is not None and best_cell is not None and np.isfinite(best):
+            source = tuple(int(v) for v in mcp.traceback(best_cell)[0])
+            out.append((vertex_of[source], float(best)))
+        else:
+            d = np.hypot(vert_rc[:, 0] - r, vert_rc[:, 1] - c)
+            i = int(np.argmin(d))
+            out.append((i, float(d[i])))
+    return out
+
+
+def _goal_distances(
+    occ: np.ndarray, res: float, inflation_m: float, goal_rc: np.ndarray, cells: np.ndarray
+) -> np.ndarray:
+    """Optimistic goal distance (cells) of each cell: unknown counted free, inflated walls
+    blocked; cells in the inflation band are entered by a step or attached (``inf``: not
+    reached)."""
+    grid = make_planning_grid(occ, res, inflation_m)
+    goal = (int(goal_rc[0]), int(goal_rc[1]))
+    field = field_from_cell(grid.optimistic_traversable, grid.passable, goal)
+    out = _field_at(field, cells)
+    for i in np.flatnonzero(~np.isfinite(out)).tolist():
+        attached = attach_cell(grid.optimistic_traversable, grid.passable, tuple(cells[i]))
+        if attached is not None:
+            out[i] = field[attached[0]] + attached[1]
+    return out
+
+
+def _field_at(field: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Field value at each cell, or the cheapest step into it from an 8-neighbour."""
+    out = np.full(len(cells), np.inf)
+    if len(cells) == 0:
+        return out
+    rows, cols = field.shape
+    for dr, dc in [(0, 0), *_OFFSETS]:
+        r, c = cells[:, 0] + dr, cells[:, 1] + dc
+        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+        step = _SQRT2 if dr and dc else float(bool(dr or dc))
+        val = np.full(len(cells), np.inf)
+        val[ok] = field[r[ok], c[ok]] + step
+        np.minimum(out, val, out=out)
+    return out
+
+
+def _node_classes(
+    partial_map: PartialMap, cells: np.ndarray, num_vertices: int, radius: int
+) -> np.ndarray:
+    """Semantic class per node cell (``-1`` unknown); the last entry is the goal (always -1)."""
+    occ, sem = partial_map.occupancy, partial_map.semantic
+    n = len(cells)
+    out = np.full(n + 1, -1, dtype=np.int64)
+    if n == 0:
+        return out
+    cls = sem[cells[:, 0], cells[:, 1]].astype(np.int64)
+    direct = np.arange(n) < num_vertices
+    out[:n] = np.where(direct & (cls >= 0) & (cls < NUM_CLASSES), cls, -1)
+    need = np.flatnonzero(out[:n] < 0)
+    if len(need) == 0:
+        return out
+    rows, cols = occ.shape
+    valid = (occ == FREE) & (sem >= 0) & (sem < NUM_CLASSES)
+    r0 = np.clip(cells[need, 0] - radius, 0, rows)
+    r1 = np.clip(cells[need, 0] + radius + 1, 0, rows)
+    c0 = np.clip(cells[need, 1] - radius, 0, cols)
+    c1 = np.clip(cells[need, 1] + radius + 1, 0, cols)
+    counts = np.zeros((len(need), NUM_CLASSES), dtype=np.int64)
+    for k in range(NUM_CLASSES):
+        integral = np.zeros((rows + 1, cols + 1), dtype=np.int64)
+        integral[1:, 1:] = np.cumsum(np.cumsum(valid & (sem == k), axis=0), axis=1)
+        counts[:, k] = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
+    out[need] = np.where(counts.sum(axis=1) > 0, counts.argmax(axis=1), -1)
+    return out

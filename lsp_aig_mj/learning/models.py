@@ -1,0 +1,111 @@
+"""Graph networks over the partial-map graph (torch-geometric GATv2Conv).
+
+* :class:`SubgoalGNN` (``kind="lsp"``) predicts, per node, ``[logit P_S, R_S, R_E]``
+  (P_S: probability that the goal is reachable through the subgoal's frontier;
+  R_S: extra success cost in metres; R_E: exploration cost in metres when it fails).
+* The same architecture with ``kind="voi"`` predicts V_I, the value of
+  information of revealing the region behind a frontier (metres).
+
+Only subgoal nodes carry labels; losses are masked to them. A model file is a
+state dict (``.pt``, loaded with ``weights_only=True``) plus a ``.json`` card
+holding the architecture, data, seeds, metrics and commit; a file whose card
+or tensors do not match is refused with :class:`ModelFileError`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+from torch import nn
+from torch_geometric.nn import GATv2Conv
+
+NUM_NODE_FEATURES = 7
+COST_SCALE_M = 10.0
+"""Regression heads work in units of 10 m, so losses of P_S and costs are comparable."""
+
+
+class ModelFileError(ValueError):
+    """A model file that is missing, corrupt or does not match its card."""
+
+
+@dataclass(frozen=True)
+class Architecture:
+    kind: str = "lsp"  # "lsp": [logit P_S, R_S, R_E]; "voi": [V_I]
+    hidden: int = 32
+    layers: int = 4
+    heads: int = 2
+
+    @property
+    def outputs(self) -> int:
+        return 3 if self.kind == "lsp" else 1
+
+
+class SubgoalGNN(nn.Module):
+    """MLP encoder -> ``layers`` x GATv2Conv (edge feature: distance) -> linear head."""
+
+    def __init__(self, arch: Architecture = Architecture()):
+        super().__init__()
+        self.arch = arch
+        h = arch.hidden
+        self.encoder = nn.Sequential(
+            nn.Linear(NUM_NODE_FEATURES, h), nn.LeakyReLU(0.1), nn.Linear(h, h)
+        )
+        self.convs = nn.ModuleList(
+            GATv2Conv(h, h // arch.heads, heads=arch.heads, edge_dim=1) for _ in range(arch.layers)
+        )
+        self.norms = nn.ModuleList(nn.LayerNorm(h) for _ in range(arch.layers))
+        self.head = nn.Linear(h, arch.outputs)
+
+    def forward(self, x: torch.Tensor, edge_index: torch.Tensor, edge_attr: torch.Tensor):
+        h = self.encoder(x)
+        e = edge_attr / COST_SCALE_M
+        for conv, norm in zip(self.convs, self.norms, strict=True):
+            h = norm(h + torch.nn.functional.leaky_relu(conv(h, edge_index, e), 0.1))
+        out = self.head(h)
+        if self.arch.kind == "lsp":
+            # Costs are non-negative: softplus keeps R_S, R_E >= 0 (in metres).
+            costs = torch.nn.functional.softplus(out[:, 1:]) * COST_SCALE_M
+            return torch.cat([out[:, :1], costs], dim=1)
+        return out * COST_SCALE_M
+
+
+def save_model(model: SubgoalGNN, path: Path, card: dict) -> None:
+    """Write ``path`` (state dict) and ``path.with_suffix('.json')`` (card), each atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    card = {**card, "architecture": asdict(model.arch)}
+    tmp = path.with_name(f".{path.name}.tmp")
+    torch.save(model.state_dict(), tmp)
+    tmp.replace(path)
+    card_path = path.with_suffix(".json")
+    tmp_card = card_path.with_name(f".{card_path.name}.tmp")
+    tmp_card.write_text(json.dumps(card, indent=2) + "\n")
+    tmp_card.replace(card_path)
+
+
+def load_model(path: str | Path, kind: str | None = None) -> tuple[SubgoalGNN, dict]:
+    """Load a model and its card; :class:`ModelFileError` on any mismatch."""
+    path = Path(path)
+    card_path = path.with_suffix(".json")
+    try:
+        card = json.loads(card_path.read_text())
+        arch = Architecture(**card["architecture"])
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise ModelFileError(f"{card_path}: missing or invalid model card ({err})") from None
+    if kind is not None and arch.kind != kind:
+        raise ModelFileError(f"{path}: a {arch.kind!r} model, expected {kind!r}")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as err:  # torch raises many types for corrupt files
+        raise ModelFileError(f"{path}: not a loadable state dict ({type(err).__name__})") from None
+    model = SubgoalGNN(arch)
+    try:
+        model.load_state_dict(state)
+    except (RuntimeError, TypeError, AttributeError) as err:
+        first = str(err).strip().splitlines()[0]
+        raise ModelFileError(f"{path}: tensors do not match its card ({first})") from None
+    model.eval()
+    return model, card

@@ -1,0 +1,169 @@
+"""LSP-GNN: Learning over Subgoals with a graph network, and LSP-AIG on top of it.
+
+At each replan: frontiers (tracked ids) -> graph of the partial map -> the
+network's P_S, R_S, R_E per subgoal (LSP-AIG adds V_I from a second network)
+-> the exact expected-cost search over at most ``max_frontiers`` frontiers
+(:mod:`lsp_aig_mj.planning.lsp_search`) -> the chosen frontier's path: the
+shortest path to the goal that may enter unknown space only through the chosen
+frontier (the other frontiers masked as obstacles). Once the goal is reachable
+through known space, the plan is the plain shortest path (REFERENCE).
+
+Each frontier's success cost is ``D_g + R_S`` (``D_g``: the optimistic goal
+distance through unknown space); its exploration cost is ``R_E`` for LSP-GNN
+and ``R_E - V_I`` for LSP-AIG (Eq. 3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lsp_aig_mj.mapping import PartialMap
+from lsp_aig_mj.planning.base import (
+    Plan,
+    Planner,
+    cells_to_path_xy,
+    grid_path_cells,
+    path_cost_m,
+    register_planner,
+    robot_goal_cells,
+)
+from lsp_aig_mj.planning.distances import (
+    frontier_distances_cells,
+    frontier_pairwise_distances_cells,
+    goal_distance_field_cells,
+    make_planning_grid,
+    robot_distance_field_cells,
+)
+from lsp_aig_mj.planning.frontiers import frontier_mask
+from lsp_aig_mj.planning.lsp_search import best_ordering, select_frontiers
+
+
+@register_planner("lsp_gnn")
+class LspGnnPlanner(Planner):
+    """LSP with GNN estimates; ``voi_model_path`` turns it into LSP-AIG."""
+
+    def __init__(
+        self,
+        model_path: str,
+        voi_model_path: str | None = None,
+        max_frontiers: int = 8,
+        **params,
+    ):
+        super().__init__(**params)
+        from lsp_aig_mj.learning.models import load_model
+
+        self.model, self.card = load_model(model_path, kind="lsp")
+        self.voi_model = None
+        if voi_model_path:
+            self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
+        self.max_frontiers = int(max_frontiers)
+        self.estimates: dict[int, dict[str, float]] = {}
+
+    def reset(self) -> None:
+        super().reset()
+        self.estimates = {}
+
+    def estimate(self, partial_map: PartialMap, frontiers, goal_xy_m) -> dict[int, dict]:
+        """Network estimates per frontier id (one forward pass per network)."""
+        import torch
+
+        from lsp_aig_mj.learning.graph import build_graph
+
+        graph = build_graph(partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m)
+        x = torch.from_numpy(graph.x)
+        ei = torch.from_numpy(graph.edge_index)
+        ea = torch.from_numpy(graph.edge_attr)
+        with torch.inference_mode():
+            out = self.model(x, ei, ea).numpy()
+            vi = self.voi_model(x, ei, ea).numpy()[:, 0] if self.voi_model is not None else None
+        est = {}
+        for f in frontiers:
+            node = graph.subgoal_node.get(f.id)
+            if node is None:
+                continue
+            e = {
+                "P_S": float(1.0 / (1.0 + np.exp(-out[node, 0]))),
+                "R_S": float(out[node, 1]),
+                "R_E": float(out[node, 2]),
+            }
+            if vi is not None:
+                e["V_I"] = float(vi[node])
+            est[f.id] = e
+        self.estimates.update(est)  # carried over by frontier identity
+        return est
+
+    def plan(self, partial_map: PartialMap, robot_xy_m: np.ndarray, goal_xy_m: np.ndarray) -> Plan:
+        res = partial_map.resolution_m
+        occ = partial_map.occupancy
+        grid = make_planning_grid(occ, res, self.inflation_m)
+        frontiers = self.tracked_frontiers(partial_map)
+        robot_rc, goal_rc = robot_goal_cells(robot_xy_m, goal_xy_m, res)
+
+        known_path, _ = grid_path_cells(grid.known_traversable, grid.passable, robot_rc, goal_rc)
+        if len(known_path):  # the goal is reachable through known space
+            return Plan(
+                cells_to_path_xy(known_path, grid.known_traversable, robot_xy_m, goal_xy_m, res),
+                np.asarray(goal_xy_m, float)[:2].copy(), None, True, path_cost_m(known_path, res),
+                frontiers, {},
+            )  # fmt: skip
+        usable = [f for f in frontiers if f.id not in self.set_aside_ids] or frontiers
+        robot_field = robot_distance_field_cells(grid, robot_rc)
+        goal_field = goal_distance_field_cells(grid, goal_rc, usable)
+        d_robot = frontier_distances_cells(robot_field, usable) * res
+        d_goal = frontier_distances_cells(goal_field, usable) * res
+        ok = np.isfinite(d_robot) & np.isfinite(d_goal)
+        if not ok.any():
+            return self.failed(frontiers, "no frontier reachable from the robot and the goal")
+        cands = [f for f, k in zip(usable, ok, strict=True) if k]
+        d_robot, d_goal = d_robot[ok], d_goal[ok]
+        est = self.estimate(partial_map, cands, goal_xy_m)
+        default = {"P_S": 0.0, "R_S": 0.0, "R_E": 0.0, "V_I": 0.0}
+        props = [est.get(f.id, default) for f in cands]
+        p = np.array([e["P_S"] for e in props])
+        keep = select_frontiers(d_robot, d_goal, p, self.max_frontiers)
+        sel = [cands[i] for i in keep]
+        pair = frontier_pairwise_distances_cells(grid, sel) * res
+        success = d_goal[keep] + np.array([props[i]["R_S"] for i in keep])
+        explore = np.array([props[i]["R_E"] - props[i].get("V_I", 0.0) for i in keep])
+        result = best_ordering(d_robot[keep], pair, p[keep], success, explore)
+        chosen = sel[result.first]
+
+        values = {}
+        for i, f in enumerate(cands):
+            values[f.id] = {k: round(v, 3) for k, v in props[i].items()}
+        for j, f in enumerate(sel):
+            values[f.id]["Q"] = round(float(result.q_values[j]), 3)
+        path_rc = self._path_through(grid, occ, frontiers, chosen, robot_rc, goal_rc)
+        if len(path_rc) == 0:
+            return self.failed(frontiers, f"no path through frontier {chosen.id}")
+        return Plan(
+            path_xy_m=cells_to_path_xy(path_rc, grid.optimistic_traversable, robot_xy_m,
+                                       goal_xy_m, res),
+            target_xy_m=np.asarray(chosen.subgoal_xy_m, float),
+            chosen_frontier_id=chosen.id,
+            goal_in_known_space=False,
+            cost_m=float(result.cost),
+            frontiers=frontiers,
+            frontier_values=values,
+        )  # fmt: skip
+
+    def _path_through(self, grid, occ, frontiers, chosen, robot_rc, goal_rc) -> np.ndarray:
+        """Shortest path to the goal entering unknown space only through ``chosen``."""
+        traversable = grid.optimistic_traversable.copy()
+        others = frontier_mask(occ)
+        others[chosen.cells[:, 0], chosen.cells[:, 1]] = False
+        traversable &= ~others
+        path, _ = grid_path_cells(traversable, grid.passable, robot_rc, goal_rc)
+        if len(path) == 0:  # fall back to the subgoal through known space
+            known = grid.known_traversable.copy()
+            known[chosen.cells[:, 0], chosen.cells[:, 1]] = True
+            path, _ = grid_path_cells(known, grid.passable, robot_rc, chosen.subgoal_rc)
+        return path
+
+
+@register_planner("lsp_aig")
+class LspAigPlanner(LspGnnPlanner):
+    """LSP-AIG: LSP-GNN whose exploration cost subtracts the learned V_I (Eq. 3)."""
+
+    def __init__(self, model_path: str, voi_model_path: str, max_frontiers: int = 8, **params):
+        super().__init__(model_path, voi_model_path, max_frontiers, **params)
