@@ -1,4 +1,4 @@
-"""``python -m lsp_aig_mj.bench {sim,planner} [--json]``: speed figures measured in one run."""
+"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval} [--json]``: speed figures."""
 
 from __future__ import annotations
 
@@ -21,11 +21,15 @@ def main(argv: list[str] | None = None) -> int:
     p_plan.add_argument("--scenario", default="scenarios/parallel.yaml")
     p_plan.add_argument("--planners", default="naive")
     p_plan.add_argument("--seeds", default="0", help="comma-separated seeds")
-    for p in (p_sim, p_plan):
+    p_data = sub.add_parser("datagen", help="labelled graphs/s, kinematic vs physics mode")
+    p_data.add_argument("--scenario", default="scenarios/jint.yaml")
+    p_data.add_argument("--seeds", default="0,1", help="comma-separated seeds")
+    for p in (p_sim, p_plan, p_data):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
+        p.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = parser.parse_args(argv)
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario, args.overrides)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -38,6 +42,10 @@ def main(argv: list[str] | None = None) -> int:
 
         seeds = [int(s) for s in args.seeds.split(",")]
         figures = bench_planner(scenario, args.planners.split(","), seeds)
+    elif args.what == "datagen":
+        from lsp_aig_mj.bench.datagen_bench import bench_datagen
+
+        figures = bench_datagen(scenario, [int(s) for s in args.seeds.split(",")])
     if args.json:
         print(json.dumps(figures))
     else:

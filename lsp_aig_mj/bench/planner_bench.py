@@ -3,7 +3,9 @@
 Runs whole trials (physics, lidar, mapping, planning, control; logging off, so
 the figures are the planner's and the loop's) and reports, per planner, the
 replan latency p50/p95 over every replan of every trial and the trial ``rtf``
-(simulated seconds per wall second).
+(simulated seconds per wall second), plus the exact LSP search time for 8
+and 12 frontiers. Learned planners take their models from the scenario
+(``--set planner.models.lsp=...``).
 """
 
 from __future__ import annotations
@@ -40,4 +42,8 @@ def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> 
                 "trial_rtf": sim_s / wall_s,
                 "success": ok / len(seeds),
             }
+    from lsp_aig_mj.planning.lsp_search import search_timing_ms
+
+    figures["search_ms_8"] = search_timing_ms(8)
+    figures["search_ms_12"] = search_timing_ms(12)
     return figures

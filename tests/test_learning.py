@@ -1,0 +1,138 @@
+"""Data generation -> training -> the LSP-GNN planner, end to end on small runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from lsp_aig_mj import datagen, train
+from lsp_aig_mj.learning.dataset import finished_seeds, load_samples, read_manifest, seed_file
+from lsp_aig_mj.learning.models import Architecture, ModelFileError, SubgoalGNN, load_model
+
+ROOT = Path(__file__).resolve().parents[1]
+JINT = ROOT / "scenarios" / "jint.yaml"
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("data") / "jint"
+    rc = datagen.main([str(JINT), "--seeds", "0:2", "--out", str(out), "--no-progress"])
+    assert rc == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def model_file(dataset, tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("models")
+    cfg = folder / "train.yaml"
+    model = folder / "jint" / "lsp_gnn.pt"
+    cfg.write_text(
+        f"environment: jint\nkind: lsp\ndata: {dataset}\nout: {model}\nsteps: 40\n"
+        "batch_size: 4\nval_fraction: 0.5\n"
+    )
+    assert train.main([str(cfg), "--no-progress"]) == 0
+    return model
+
+
+def test_datagen_writes_labelled_graphs(dataset) -> None:
+    manifest = read_manifest(dataset)
+    assert manifest["seeds"] == [0, 2] and manifest["finished_seeds"] == 2
+    samples = load_samples(dataset)
+    assert len(samples) == manifest["graphs"] > 10
+    for _, s in samples:
+        n = len(s["x"])
+        assert s["x"].shape == (n, 7) and s["edge_attr"].shape[1] == 1
+        assert int(s["edge_index"].max()) < n
+        m = s["subgoal_mask"]
+        assert m.any() and bool(s["x"][m, 5].eq(1).all())  # is_subgoal feature
+        assert set(s["ps"][m].tolist()) <= {0.0, 1.0}
+        assert bool((s["rs"] >= 0).all()) and bool((s["re"] >= 0).all())
+    # Both outcomes occur: some frontiers lead to the goal, some do not.
+    ps = torch.cat([s["ps"][s["subgoal_mask"]] for _, s in samples])
+    assert 0 < float(ps.mean()) < 1
+
+
+def test_datagen_resumes_without_redoing_seeds(dataset) -> None:
+    before = {s: seed_file(dataset, s).stat().st_mtime_ns for s in finished_seeds(dataset)}
+    assert datagen.main([str(JINT), "--seeds", "0:3", "--out", str(dataset), "--no-progress"]) == 0
+    after = {s: seed_file(dataset, s).stat().st_mtime_ns for s in finished_seeds(dataset)}
+    assert set(after) == {0, 1, 2}
+    assert all(after[s] == before[s] for s in before)
+
+
+def test_datagen_is_deterministic(dataset, tmp_path) -> None:
+    datagen.generate_seed(
+        datagen.load_scenario(JINT), 1, tmp_path
+    )  # same seed, fresh folder
+    a = torch.load(seed_file(dataset, 1), weights_only=True)
+    b = torch.load(seed_file(tmp_path, 1), weights_only=True)
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert torch.equal(x["x"], y["x"]) and torch.equal(x["ps"], y["ps"])
+
+
+def test_train_writes_model_and_card(model_file) -> None:
+    model, card = load_model(model_file, kind="lsp")
+    assert card["data"]["graphs_train"] > 0 and card["data"]["graphs_val"] > 0
+    assert card["seed"] == 0 and card["git_commit"]
+    val = card["metrics"]["val"]
+    assert 0 <= val["ps_accuracy"] <= 1 and val["rs_mae_m"] is not None
+    assert card["architecture"] == {"kind": "lsp", "hidden": 32, "layers": 4, "heads": 2}
+
+
+def test_network_shapes_and_cost_heads() -> None:
+    torch.manual_seed(0)
+    net = SubgoalGNN(Architecture())
+    x = torch.rand(5, 7)
+    ei = torch.tensor([[0, 1, 1, 2, 3, 4], [1, 0, 2, 1, 4, 3]])
+    out = net(x, ei, torch.rand(6, 1) * 5)
+    assert out.shape == (5, 3)
+    assert bool((out[:, 1:] >= 0).all())  # R_S, R_E are costs
+
+
+def test_corrupt_or_mismatched_model_is_refused(model_file, tmp_path) -> None:
+    bad = tmp_path / "bad.pt"
+    bad.write_bytes(b"not a model")
+    (tmp_path / "bad.json").write_text(model_file.with_suffix(".json").read_text())
+    with pytest.raises(ModelFileError, match="not a loadable"):
+        load_model(bad)
+    wrong = tmp_path / "wrong.pt"
+    wrong.write_bytes(model_file.read_bytes())
+    card = json.loads(model_file.with_suffix(".json").read_text())
+    card["architecture"]["hidden"] = 16
+    (tmp_path / "wrong.json").write_text(json.dumps(card))
+    with pytest.raises(ModelFileError, match="do not match"):
+        load_model(wrong)
+    with pytest.raises(ModelFileError, match="expected 'voi'"):
+        load_model(model_file, kind="voi")
+    # The run command refuses it before any simulation, in one line.
+    res = subprocess.run(
+        [sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--planner", "lsp_gnn",
+         "--set", f"planner.models.lsp={bad}", "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "planner.models.lsp" in lines[0] and "Traceback" not in res.stderr
+    assert not (tmp_path / "out" / "jint").exists()
+
+
+def test_lsp_gnn_reaches_the_goal_in_mujoco(model_file, tmp_path) -> None:
+    from lsp_aig_mj import run
+
+    rc = run.main([str(JINT), "--planner", "lsp_gnn", "--seed", "10001",
+                   "--set", f"planner.models.lsp={model_file}", "--out", str(tmp_path), "--json"])  # fmt: skip
+    summary = json.loads((tmp_path / "jint" / "lsp_gnn-seed10001" / "summary.json").read_text())
+    assert rc == 0 and summary["success"]
+    assert summary["models"]["lsp"]["sha256"] and summary["collisions"] == 0
+    from lsp_aig_mj.logging import read_run
+
+    log = read_run(tmp_path / "jint" / "lsp_gnn-seed10001" / "run.mcap")
+    assert log.decisions and "P_S" in log.decisions[0].values and "Q" in log.decisions[0].values
+    assert np.isfinite(log.decisions[0].values["Q"])
