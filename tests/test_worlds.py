@@ -309,3 +309,22 @@ def test_cli_bad_input(tmp_path, args, names) -> None:
     assert keep.read_bytes() == b"old" and sorted(p.name for p in tmp_path.iterdir()) == [
         "keep.png"
     ]
+
+
+def test_parallel_near_goal_starts_in_the_goals_hallway() -> None:
+    for seed in range(10):
+        w = generate("parallel", seed, start="near_goal")
+        halls = [r for r in w.rooms_of("hallway") if r.contains_cell(w.start_rc)]
+        assert len(halls) == 1, "the start lies in a hallway"
+        hall = halls[0]
+        goal_room = [r for r in w.rooms if r.contains_cell(w.goal_rc) and r.kind != "hallway"]
+        in_hall = hall.contains_cell(w.goal_rc)
+        beside = goal_room and (
+            goal_room[0].row1 == hall.row0 - 1 or goal_room[0].row0 == hall.row1 + 1
+        )
+        assert in_hall or beside
+        assert w.start_rc[1] <= 50 and w.goal_rc[1] >= 140
+    with pytest.raises(ValueError, match="start"):
+        generate("parallel", 0, start="far")
+    with pytest.raises(ValueError, match="unknown jint parameter"):
+        generate("jint", 0, start="near_goal")

@@ -25,6 +25,8 @@ ENVIRONMENTS = tuple(_GENERATORS)
 
 PARAMS = ("inflation_m", "max_attempts")
 """Keyword parameters every generator accepts."""
+ENV_PARAMS = {"parallel": ("start",)}
+"""Extra parameters of one environment (``start``: ``any`` or ``near_goal``)."""
 
 
 def generate(env: str, seed: int, **params) -> World:
@@ -37,9 +39,11 @@ def generate(env: str, seed: int, **params) -> World:
         raise ValueError(f"unknown environment {env!r} (choose from {', '.join(ENVIRONMENTS)})")
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    unknown = sorted(set(params) - set(PARAMS))
+    unknown = sorted(set(params) - set(PARAMS) - set(ENV_PARAMS.get(env, ())))
     if unknown:
-        raise ValueError(f"unknown {env} parameter(s) {unknown} (known: {', '.join(PARAMS)})")
+        raise ValueError(
+            f"unknown {env} parameter(s) {unknown} (known: {', '.join(PARAMS + ENV_PARAMS.get(env, ()))})"
+        )
     return _GENERATORS[env](int(seed), **params)
 
 

@@ -48,11 +48,25 @@ MIN_PATH_CELLS = 220
 START_TRIES = 12
 
 
+START_MODES = ("any", "near_goal")
+
+
 def generate(
-    seed: int, *, inflation_m: float = DEFAULT_INFLATION_M, max_attempts: int = 8
+    seed: int,
+    *,
+    inflation_m: float = DEFAULT_INFLATION_M,
+    max_attempts: int = 8,
+    start: str = "any",
 ) -> World:
-    """The Parallel-Hallway map of ``seed`` (checked; see the module docstring)."""
-    return with_retries(ENV, seed, lambda rng: _build(seed, rng, inflation_m), max_attempts)
+    """The Parallel-Hallway map of ``seed`` (checked; see the module docstring).
+
+    ``start="near_goal"`` is the paper's check: the start lies in the hallway the
+    goal opens onto (the goal in that hallway or one of its rooms), where going
+    for the map room does not pay.
+    """
+    if start not in START_MODES:
+        raise ValueError(f"parallel start {start!r}: expected one of {', '.join(START_MODES)}")
+    return with_retries(ENV, seed, lambda rng: _build(seed, rng, inflation_m, start), max_attempts)
 
 
 def hallway_rows(rng: np.random.Generator) -> list[int]:
@@ -68,7 +82,7 @@ def hallway_rows(rng: np.random.Generator) -> list[int]:
     return rows
 
 
-def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
+def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) -> World:
     canvas = Canvas.blank(SHAPE_CELLS)
     rows = hallway_rows(rng)
     c0, c1 = HALLWAY_COLS
@@ -87,7 +101,10 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
 
     flip = canvas.flip_rows()
     map_room, hallways = flip(map_room), [flip(h) for h in hallways][::-1]
-    start_rc, goal_rc = _start_goal(canvas, rng, map_room, inflation_m)
+    if start == "near_goal":
+        start_rc, goal_rc = _start_goal_near(canvas, rng, map_room, hallways, inflation_m)
+    else:
+        start_rc, goal_rc = _start_goal(canvas, rng, map_room, inflation_m)
     world = World(
         env=ENV,
         seed=seed,
@@ -98,10 +115,14 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
         start_yaw_rad=float(rng.uniform(-np.pi, np.pi)),
         goal_xy_m=cell_xy(goal_rc),
         map_room=map_room,
-        info={"map_room_end": map_end, "hallway_rows": [[h.row0, h.row1] for h in hallways]},
+        info={
+            "map_room_end": map_end,
+            "hallway_rows": [[h.row0, h.row1] for h in hallways],
+            "start_mode": start,
+        },
     )
     world, _ = finish(world, inflation_m, canvas.doors)
-    _check_layout(world, hallways)
+    _check_layout(world, hallways, min_path_cells=0 if start == "near_goal" else MIN_PATH_CELLS)
     return world
 
 
@@ -177,6 +198,26 @@ def _start_goal(canvas: Canvas, rng, map_room: Room, inflation_m: float):
     raise WorldGenerationError(f"no goal {MIN_PATH_CELLS} cells from {START_TRIES} starts")
 
 
+def _start_goal_near(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m):
+    """Start in a hallway (column <= 50); goal (column >= 140) in that hallway or its rooms."""
+    shape = canvas.occupancy.shape
+    trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
+    cols = np.arange(shape[1])[None, :]
+    order = rng.permutation(len(hallways))
+    for i in order:
+        hall = hallways[int(i)]
+        beside = [
+            r for r in canvas.rooms
+            if r.kind == "dead_end" and (r.row1 == hall.row0 - 1 or r.row0 == hall.row1 + 1)
+        ]  # fmt: skip
+        start = _pick_cell(rng, [hall], trav & (cols <= START_MAX_COL), p_hallway=1.0)
+        ok = trav & (cols >= GOAL_MIN_COL)
+        usable = [r for r in [hall, *beside] if ok[r.row0 : r.row1, r.col0 : r.col1].any()]
+        if usable:
+            return start, _pick_cell(rng, usable, ok, p_hallway=0.4)
+    raise WorldGenerationError("no hallway with a goal room beside it")
+
+
 def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tuple[int, int]:
     """A hallway (probability ``p_hallway``) or room with ``ok`` cells, then one such cell."""
     usable = [r for r in regions if ok[r.row0 : r.row1, r.col0 : r.col1].any()]
@@ -191,7 +232,7 @@ def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tu
     return int(r + region.row0), int(c + region.col0)
 
 
-def _check_layout(world: World, hallways: list[Room]) -> None:
+def _check_layout(world: World, hallways: list[Room], min_path_cells: int) -> None:
     """Parallel-Hallway invariants beyond the common ones."""
     maps = world.rooms_of("map_room")
     if len(maps) != 1 or world.map_room != maps[0] or world.map_room.semantic != BLUE:
@@ -202,8 +243,8 @@ def _check_layout(world: World, hallways: list[Room]) -> None:
         raise WorldGenerationError("the map room is not at an end of the top hallway")
     if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
         raise WorldGenerationError("start or goal column out of its range")
-    if world.info["shortest_path_cells"] < MIN_PATH_CELLS:
-        raise WorldGenerationError(f"shortest path shorter than {MIN_PATH_CELLS} cells")
+    if world.info["shortest_path_cells"] < min_path_cells:
+        raise WorldGenerationError(f"shortest path shorter than {min_path_cells} cells")
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
         spans = [
             p
