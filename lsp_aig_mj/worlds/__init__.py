@@ -41,9 +41,8 @@ def generate(env: str, seed: int, **params) -> World:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     unknown = sorted(set(params) - set(PARAMS) - set(ENV_PARAMS.get(env, ())))
     if unknown:
-        raise ValueError(
-            f"unknown {env} parameter(s) {unknown} (known: {', '.join(PARAMS + ENV_PARAMS.get(env, ()))})"
-        )
+        known = ", ".join(PARAMS + ENV_PARAMS.get(env, ()))
+        raise ValueError(f"unknown {env} parameter(s) {unknown} (known: {known})")
     return _GENERATORS[env](int(seed), **params)
 
 
