@@ -18,7 +18,7 @@ from pathlib import Path
 from lsp_aig_mj.cli import OneLineParser
 from lsp_aig_mj.config import LEARNED_PLANNERS, ConfigError, Scenario, load_scenario
 
-PLANNER_NAMES = ("naive", "known", "lsp_gnn", "lsp_aig")
+PLANNER_NAMES = ("naive", "known", "lsp_gnn", "lsp_aig", "map_seeker")
 
 
 def check_model_file(scenario_path: str, key: str, path: str, kind: str) -> None:
@@ -70,6 +70,8 @@ def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
             f"{args.scenario}: planner.name: unknown planner {planner!r} "
             f"(known: {', '.join(PLANNER_NAMES)})"
         )
+    if planner == "map_seeker" and scenario.environment.name != "parallel":
+        raise ConfigError(f"{args.scenario}: planner.name: map_seeker needs environment parallel")
     for key, path in scenario.planner.models.items():
         if not Path(path).is_file():
             raise ConfigError(f"{args.scenario}: planner.models.{key}: no such file {path}")

@@ -112,6 +112,10 @@ def build_planner(scenario: Scenario, planner: str, world: World):
     )
     if planner == "known":
         return make_planner("known", known_occupancy=world.occupancy, **common)
+    if planner == "map_seeker":  # layout prior only: both ends of the top hallway
+        from lsp_aig_mj.planning.map_seeker import map_room_candidates
+
+        return make_planner("map_seeker", candidates_xy_m=map_room_candidates(world), **common)
     if planner in LEARNED_PLANNERS:
         models = scenario.planner.models
         voi = models.get("voi") if planner == "lsp_aig" else None

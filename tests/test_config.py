@@ -72,7 +72,7 @@ def test_shipped_scenarios_validate(path: Path):
     sc = load_scenario(path)
     assert isinstance(sc, Scenario)
     assert sc.name == path.stem
-    assert sc.environment.name == path.stem
+    assert sc.environment.name == path.stem.split("_")[0]
     assert sc.planner.name == "naive"
     assert not sc.render.enabled  # the main job must not need a GL context
     assert sc.logging.enabled

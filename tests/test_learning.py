@@ -67,9 +67,7 @@ def test_datagen_resumes_without_redoing_seeds(dataset) -> None:
 
 
 def test_datagen_is_deterministic(dataset, tmp_path) -> None:
-    datagen.generate_seed(
-        datagen.load_scenario(JINT), 1, tmp_path
-    )  # same seed, fresh folder
+    datagen.generate_seed(datagen.load_scenario(JINT), 1, tmp_path)  # same seed, fresh folder
     a = torch.load(seed_file(dataset, 1), weights_only=True)
     b = torch.load(seed_file(tmp_path, 1), weights_only=True)
     assert len(a) == len(b)
@@ -126,8 +124,8 @@ def test_corrupt_or_mismatched_model_is_refused(model_file, tmp_path) -> None:
 def test_lsp_gnn_reaches_the_goal_in_mujoco(model_file, tmp_path) -> None:
     from lsp_aig_mj import run
 
-    rc = run.main([str(JINT), "--planner", "lsp_gnn", "--seed", "10001",
-                   "--set", f"planner.models.lsp={model_file}", "--out", str(tmp_path), "--json"])  # fmt: skip
+    args = ["--planner", "lsp_gnn", "--seed", "10001", "--set", f"planner.models.lsp={model_file}"]
+    rc = run.main([str(JINT), *args, "--out", str(tmp_path), "--json"])
     summary = json.loads((tmp_path / "jint" / "lsp_gnn-seed10001" / "summary.json").read_text())
     assert rc == 0 and summary["success"]
     assert summary["models"]["lsp"]["sha256"] and summary["collisions"] == 0

@@ -311,19 +311,18 @@ def test_cli_bad_input(tmp_path, args, names) -> None:
     ]
 
 
-def test_parallel_near_goal_starts_in_the_goals_hallway() -> None:
+def test_parallel_near_goal_starts_in_the_hallway_next_to_the_goal() -> None:
     for seed in range(10):
         w = generate("parallel", seed, start="near_goal")
-        halls = [r for r in w.rooms_of("hallway") if r.contains_cell(w.start_rc)]
-        assert len(halls) == 1, "the start lies in a hallway"
-        hall = halls[0]
-        goal_room = [r for r in w.rooms if r.contains_cell(w.goal_rc) and r.kind != "hallway"]
-        in_hall = hall.contains_cell(w.goal_rc)
-        beside = goal_room and (
-            goal_room[0].row1 == hall.row0 - 1 or goal_room[0].row0 == hall.row1 + 1
-        )
-        assert in_hall or beside
+        rows = w.info["hallway_rows"]  # by increasing y; the last is the top one
+        hall_of = [i for i, (r0, r1) in enumerate(rows) if r0 <= w.start_rc[0] < r1]
+        assert hall_of and hall_of[0] in (0, 1), "start in the bottom or middle hallway"
+        goal_hall = 1 - hall_of[0]
+        g0, g1 = rows[goal_hall]
+        # The goal is in the other of the two, or in a room opening onto it.
+        assert g0 - 21 <= w.goal_rc[0] < g1 + 21
         assert w.start_rc[1] <= 50 and w.goal_rc[1] >= 140
+        assert w.info["shortest_path_cells"] >= 220
     with pytest.raises(ValueError, match="start"):
         generate("parallel", 0, start="far")
     with pytest.raises(ValueError, match="unknown jint parameter"):

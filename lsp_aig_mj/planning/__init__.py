@@ -7,6 +7,7 @@ from lsp_aig_mj.planning.base import PLANNERS, Plan, Planner, make_planner, regi
 from lsp_aig_mj.planning.frontiers import Frontier, FrontierTracker, detect_frontiers
 from lsp_aig_mj.planning.known import KnownMapPlanner
 from lsp_aig_mj.planning.lsp_gnn import LspAigPlanner, LspGnnPlanner
+from lsp_aig_mj.planning.map_seeker import MapSeekerPlanner
 from lsp_aig_mj.planning.naive import NaivePlanner
 
 __all__ = [
@@ -16,6 +17,7 @@ __all__ = [
     "KnownMapPlanner",
     "LspAigPlanner",
     "LspGnnPlanner",
+    "MapSeekerPlanner",
     "NaivePlanner",
     "Plan",
     "Planner",

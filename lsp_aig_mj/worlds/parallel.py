@@ -60,9 +60,9 @@ def generate(
 ) -> World:
     """The Parallel-Hallway map of ``seed`` (checked; see the module docstring).
 
-    ``start="near_goal"`` is the paper's check: the start lies in the hallway the
-    goal opens onto (the goal in that hallway or one of its rooms), where going
-    for the map room does not pay.
+    ``start="near_goal"`` is the paper's check: the start lies in the hallway next
+    to the goal's (bottom and middle hallways, away from the map room's), where
+    going for the map room does not pay.
     """
     if start not in START_MODES:
         raise ValueError(f"parallel start {start!r}: expected one of {', '.join(START_MODES)}")
@@ -122,7 +122,7 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
         },
     )
     world, _ = finish(world, inflation_m, canvas.doors)
-    _check_layout(world, hallways, min_path_cells=0 if start == "near_goal" else MIN_PATH_CELLS)
+    _check_layout(world, hallways)
     return world
 
 
@@ -199,23 +199,30 @@ def _start_goal(canvas: Canvas, rng, map_room: Room, inflation_m: float):
 
 
 def _start_goal_near(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m):
-    """Start in a hallway (column <= 50); goal (column >= 140) in that hallway or its rooms."""
+    """Goal in the bottom or middle hallway (or a dead end opening onto it); start in the other.
+
+    The two hallways are adjacent and neither is the top one with the map room,
+    so the detour to the map room does not pay (the paper's near-goal check).
+    """
     shape = canvas.occupancy.shape
     trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
     cols = np.arange(shape[1])[None, :]
-    order = rng.permutation(len(hallways))
-    for i in order:
-        hall = hallways[int(i)]
+    for _ in range(START_TRIES):
+        goal_i = int(rng.integers(0, 2))
+        start_hall, goal_hall = hallways[1 - goal_i], hallways[goal_i]
+        g0, g1 = goal_hall.row0, goal_hall.row1
         beside = [
-            r for r in canvas.rooms
-            if r.kind == "dead_end" and (r.row1 == hall.row0 - 1 or r.row0 == hall.row1 + 1)
-        ]  # fmt: skip
-        start = _pick_cell(rng, [hall], trav & (cols <= START_MAX_COL), p_hallway=1.0)
-        ok = trav & (cols >= GOAL_MIN_COL)
-        usable = [r for r in [hall, *beside] if ok[r.row0 : r.row1, r.col0 : r.col1].any()]
+            r
+            for r in canvas.rooms
+            if r.kind == "dead_end" and (r.row1 == g0 - 1 or r.row0 == g1 + 1)
+        ]
+        start = _pick_cell(rng, [start_hall], trav & (cols <= START_MAX_COL), p_hallway=1.0)
+        dist = grid.distance_field_cells(trav, np.array([start]))
+        far = trav & (cols >= GOAL_MIN_COL) & np.isfinite(dist) & (dist >= MIN_PATH_CELLS)
+        usable = [r for r in [goal_hall, *beside] if far[r.row0 : r.row1, r.col0 : r.col1].any()]
         if usable:
-            return start, _pick_cell(rng, usable, ok, p_hallway=0.4)
-    raise WorldGenerationError("no hallway with a goal room beside it")
+            return start, _pick_cell(rng, usable, far, p_hallway=0.4)
+    raise WorldGenerationError(f"no near-goal start {MIN_PATH_CELLS} cells from a goal")
 
 
 def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tuple[int, int]:
@@ -232,7 +239,7 @@ def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tu
     return int(r + region.row0), int(c + region.col0)
 
 
-def _check_layout(world: World, hallways: list[Room], min_path_cells: int) -> None:
+def _check_layout(world: World, hallways: list[Room]) -> None:
     """Parallel-Hallway invariants beyond the common ones."""
     maps = world.rooms_of("map_room")
     if len(maps) != 1 or world.map_room != maps[0] or world.map_room.semantic != BLUE:
@@ -243,8 +250,8 @@ def _check_layout(world: World, hallways: list[Room], min_path_cells: int) -> No
         raise WorldGenerationError("the map room is not at an end of the top hallway")
     if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
         raise WorldGenerationError("start or goal column out of its range")
-    if world.info["shortest_path_cells"] < min_path_cells:
-        raise WorldGenerationError(f"shortest path shorter than {min_path_cells} cells")
+    if world.info["shortest_path_cells"] < MIN_PATH_CELLS:
+        raise WorldGenerationError(f"shortest path shorter than {MIN_PATH_CELLS} cells")
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
         spans = [
             p

@@ -1,0 +1,49 @@
+# Parallel-Hallway, started in the hallway next to the goal's (the paper's check that
+# LSP-AIG does not go for the map room when it cannot pay). Same as parallel.yaml except
+# the name and environment.params.start: near_goal -- the generator must accept it:
+# start in a hallway (not a room) adjacent to the goal's, both below the top hallway.
+# Run: python -m lsp_aig_mj.run scenarios/parallel_near_goal.yaml --planner lsp_aig
+#      --set planner.models.lsp=... --set planner.models.voi=...
+name: parallel_near_goal
+environment:
+  name: parallel
+  params:
+    start: near_goal
+seeds:
+  run: [0]
+  train: [0, 500]
+  eval: [10000, 10250]
+planner:
+  name: naive
+robot:
+  radius_m: 0.22
+  wheel_base_m: 0.34
+  wheel_radius_m: 0.06
+  max_speed_mps: 1.0
+  max_omega_radps: 2.0
+lidar:
+  num_beams: 360
+  fov_deg: 360
+  range_m: 12.0
+  floor_rings: 12
+  floor_beams: 120
+rates:
+  physics_dt_s: 0.002
+  control_hz: 20
+  lidar_hz: 10
+  replan_hz: 2
+planning:
+  inflation_m: 0.75
+  min_frontier_size_m: 0.8
+  max_frontiers: 8
+controller:
+  desired_speed_mps: 0.8
+  goal_tolerance_m: 0.6
+limits:
+  max_sim_time_s: 1200
+logging:
+  enabled: true
+  map_rate_hz: 1.0
+render:
+  enabled: false
+  backend: egl
