@@ -8,6 +8,12 @@ R_E labels from the known map (:mod:`lsp_aig_mj.learning.labels`). The fast
 kinematic mode (robot moved along the plan without dynamics) is the default;
 ``--set datagen.mode=physics`` runs the full dynamics.
 
+``--labels voi --model LSP_GNN.pt`` makes LSP-AIG data instead: the robot
+follows the base LSP-GNN policy (kinematic mode) and every replan whose goal is
+not yet in known space (every k-th with ``--voi-every k``) also gets a V_I label
+per subgoal node, key ``vi`` (:mod:`lsp_aig_mj.learning.voi`; default folder
+``data/<scenario>/voi``).
+
 Output: ``OUT/graphs/seed_<N>.pt`` per finished seed and ``OUT/manifest.json``.
 Finished seeds are skipped, so a killed run resumes. Workers are spawned
 processes with one BLAS/torch thread each.
@@ -83,17 +89,40 @@ def sample_from(graph, labels) -> dict:
     }
 
 
-def generate_seed(scenario: Scenario, seed: int, out_root: Path) -> int:
-    """Run one datagen trial and write its seed file; returns the number of graphs."""
+def generate_seed(
+    scenario: Scenario,
+    seed: int,
+    out_root: Path,
+    labels: str = "lsp",
+    model_path: str | None = None,
+    voi_every: int = 1,
+) -> int:
+    """Run one datagen trial and write its seed file; returns the number of graphs.
+
+    ``labels="voi"`` drives the robot with the LSP-GNN policy of ``model_path``
+    and adds V_I labels (``voi_every``: label every k-th replan).
+    """
     from lsp_aig_mj.learning.dataset import write_seed
-    from lsp_aig_mj.learning.graph import build_graph
-    from lsp_aig_mj.learning.labels import label_frontiers
-    from lsp_aig_mj.planning.mixed import MixedPlanner
-    from lsp_aig_mj.trial import TrialSpec, run_trial
     from lsp_aig_mj.worlds import generate
 
     sc = datagen_scenario(scenario)
     world = generate(sc.environment.name, seed, **sc.environment.params)
+    tmp = out_root / "trials" / f"seed_{seed:06d}"
+    if labels == "voi":
+        samples = _voi_samples(sc, world, seed, tmp, model_path, voi_every)
+    else:
+        samples = _lsp_samples(sc, world, seed, tmp)
+    write_seed(out_root, seed, samples)
+    return len(samples)
+
+
+def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
+    """LSP labels along a trial of the known/naive mixed planner."""
+    from lsp_aig_mj.learning.graph import build_graph
+    from lsp_aig_mj.learning.labels import label_frontiers
+    from lsp_aig_mj.planning.mixed import MixedPlanner
+    from lsp_aig_mj.trial import TrialSpec, run_trial
+
     planner = MixedPlanner(
         world.occupancy, np.random.default_rng([seed, 7]), sc.datagen.switch_prob,
         resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
@@ -112,12 +141,37 @@ def generate_seed(scenario: Scenario, seed: int, out_root: Path) -> int:
         graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m)
         samples.append(sample_from(graph, labels))
 
-    tmp = out_root / "trials" / f"seed_{seed:06d}"
-    spec = TrialSpec(sc, "datagen", seed, tmp, mode=sc.datagen.mode, on_replan=on_replan,
+    spec = TrialSpec(sc, "datagen", seed, trial_dir, mode=sc.datagen.mode, on_replan=on_replan,
                      planner_obj=planner)  # fmt: skip
     run_trial(spec)
-    write_seed(out_root, seed, samples)
-    return len(samples)
+    return samples
+
+
+def _voi_samples(
+    sc: Scenario, world, seed: int, trial_dir: Path, model_path: str | None, voi_every: int
+) -> list[dict]:
+    """LSP + V_I labels along a trial of the base LSP-GNN policy (kinematic mode)."""
+    import torch
+
+    from lsp_aig_mj.learning.voi import VoiLabeller, vi_node_array
+    from lsp_aig_mj.planning.lsp_gnn import LspGnnPlanner
+    from lsp_aig_mj.trial import TrialSpec, run_trial
+
+    p = sc.planning
+    planner = LspGnnPlanner(
+        model_path, max_frontiers=p.max_frontiers, resolution_m=world.resolution_m,
+        inflation_m=p.inflation_m, min_frontier_size_m=p.min_frontier_size_m,
+    )  # fmt: skip
+    labeller = VoiLabeller(world, planner, p.inflation_m, voi_every)
+    spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic",
+                     on_replan=labeller.on_replan, planner_obj=planner)  # fmt: skip
+    summary = run_trial(spec)
+    samples = []
+    for step in labeller.finish(summary["cost_m"]):
+        sample = sample_from(step.graph, step.labels)
+        sample["vi"] = torch.from_numpy(vi_node_array(step.graph, step.vi_m))
+        samples.append(sample)
+    return samples
 
 
 def _worker_init() -> None:
@@ -128,10 +182,10 @@ def _worker_init() -> None:
     torch.set_num_threads(1)
 
 
-def _work(args: tuple[Scenario, int, str]) -> tuple[int, int, float]:
-    scenario, seed, out = args
+def _work(args: tuple) -> tuple[int, int, float]:
+    scenario, seed, out, labels, model_path, voi_every = args
     t0 = time.perf_counter()
-    n = generate_seed(scenario, seed, Path(out))
+    n = generate_seed(scenario, seed, Path(out), labels, model_path, voi_every)
     return seed, n, time.perf_counter() - t0
 
 
@@ -142,6 +196,9 @@ def run_datagen(
     workers: int = 1,
     progress: bool = True,
     command: str = "",
+    labels: str = "lsp",
+    model_path: str | None = None,
+    voi_every: int = 1,
 ) -> dict:
     """Generate every unfinished seed; returns (and writes) the manifest."""
     from tqdm import tqdm
@@ -151,19 +208,22 @@ def run_datagen(
     out_root.mkdir(parents=True, exist_ok=True)
     todo = [s for s in seeds if s not in finished_seeds(out_root)]
     t0 = time.perf_counter()
-    jobs = [(scenario, s, str(out_root)) for s in todo]
+    jobs = [(scenario, s, str(out_root), labels, model_path, voi_every) for s in todo]
+    made = 0
     bar = tqdm(total=len(seeds), initial=len(seeds) - len(todo), desc="datagen", unit="trial",
                disable=not progress)  # fmt: skip
     if workers <= 1:
         _worker_init()
         for job in jobs:
-            _work(job)
+            made += _work(job)[1]
             bar.update(1)
     else:
         with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
-            for _ in pool.imap_unordered(_work, jobs):
+            for _, n, _ in pool.imap_unordered(_work, jobs):
+                made += n
                 bar.update(1)
     bar.close()
+    wall_s = time.perf_counter() - t0
     done = sorted(s for s in finished_seeds(out_root) if s in seeds)
     counts = {s: len(read_seed(seed_file(out_root, s))) for s in done}
     manifest = {
@@ -173,12 +233,49 @@ def run_datagen(
         "seeds": [seeds.start, seeds.stop],
         "finished_seeds": len(done),
         "graphs": int(sum(counts.values())),
-        "mode": scenario.datagen.mode,
-        "wall_time_s_this_run": round(time.perf_counter() - t0, 1),
+        "labels": labels,
+        "mode": "kinematic" if labels == "voi" else scenario.datagen.mode,
+        "wall_time_s_this_run": round(wall_s, 1),
+        "graphs_this_run": made,
+        "graphs_per_s_this_run": round(made / wall_s, 3) if todo else None,
         "workers": workers,
     }
+    if labels == "voi":
+        from lsp_aig_mj.learning.voi import STEP_M
+        from lsp_aig_mj.trial import file_sha256
+
+        manifest["model"] = {"file": str(model_path), "sha256": file_sha256(model_path)}
+        manifest["voi_every"] = voi_every
+        manifest["step_m"] = STEP_M
     write_manifest(out_root, manifest)
     return manifest
+
+
+def _check_label_options(args: argparse.Namespace, out: Path) -> None:
+    """``ConfigError`` for label options that do not fit together or with ``out``'s data."""
+    from lsp_aig_mj.learning.dataset import MANIFEST, read_manifest
+    from lsp_aig_mj.learning.models import ModelFileError, load_model
+    from lsp_aig_mj.trial import file_sha256
+
+    if (args.labels == "voi") != bool(args.model):
+        raise ConfigError("--labels voi needs --model (an LSP-GNN model file), and only it")
+    if args.voi_every < 1:
+        raise ConfigError(f"--voi-every {args.voi_every}: must be >= 1")
+    if args.model:
+        try:
+            load_model(args.model, kind="lsp")
+        except ModelFileError as err:
+            raise ConfigError(f"--model: {err}") from None
+    if (out / MANIFEST).is_file():
+        try:
+            before = read_manifest(out)
+        except ValueError:
+            raise ConfigError(f"{out / MANIFEST}: not a readable manifest") from None
+        if before.get("labels", "lsp") != args.labels:
+            raise ConfigError(f"--out {out}: holds {before.get('labels', 'lsp')!r} data")
+        sha = before.get("model", {}).get("sha256")
+        if args.model and sha and sha != file_sha256(args.model):
+            raise ConfigError(f"--out {out}: made with another --model ({before['model']['file']})")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -190,7 +287,13 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("scenario")
     p.add_argument("--seeds", required=True, help="A:B, the half-open seed range")
     p.add_argument("--workers", type=int, default=1)
-    p.add_argument("--out", help="dataset folder (default data/<scenario>/lsp)")
+    p.add_argument("--out", help="dataset folder (default data/<scenario>/<labels>)")
+    p.add_argument("--labels", choices=("lsp", "voi"), default="lsp",
+                   help="lsp: P_S, R_S, R_E (mixed known/naive robot); voi: also V_I "
+                   "(robot follows the LSP-GNN policy of --model)")  # fmt: skip
+    p.add_argument("--model", help="LSP-GNN model file (lsp_gnn.pt), for --labels voi")
+    p.add_argument("--voi-every", type=int, default=1, metavar="K",
+                   help="--labels voi: label every K-th replan (default 1: all)")  # fmt: skip
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -202,12 +305,14 @@ def main(argv: list[str] | None = None) -> int:
         a, b = scenario.seeds.eval
         if seeds.start < b and a < seeds.stop:
             raise ConfigError(f"--seeds {args.seeds}: overlaps the evaluation seeds [{a}, {b})")
+        out = Path(args.out or f"data/{scenario.name}/{args.labels}")
+        _check_label_options(args, out)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    out = Path(args.out or f"data/{scenario.name}/lsp")
     command = "python -m lsp_aig_mj.datagen " + " ".join(argv if argv is not None else sys.argv[1:])
-    manifest = run_datagen(scenario, seeds, out, args.workers, not args.no_progress, command)
+    manifest = run_datagen(scenario, seeds, out, args.workers, not args.no_progress, command,
+                           args.labels, args.model, args.voi_every)  # fmt: skip
     print(
         f"{out}: {manifest['finished_seeds']} seeds, {manifest['graphs']} graphs "
         f"({manifest['wall_time_s_this_run']:.0f} s)"

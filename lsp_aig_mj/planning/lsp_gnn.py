@@ -50,8 +50,13 @@ class LspGnnPlanner(Planner):
         **params,
     ):
         super().__init__(**params)
+        import torch
+
         from lsp_aig_mj.learning.models import load_model
 
+        # Graphs of a few hundred nodes gain nothing from threads, and under CPU
+        # contention extra threads make GATv2's scatter several times slower.
+        torch.set_num_threads(1)
         self.model, self.card = load_model(model_path, kind="lsp")
         self.voi_model = None
         if voi_model_path:
