@@ -91,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     from lsp_aig_mj.learning.models import Architecture, save_model
     from lsp_aig_mj.learning.training import TrainSettings, fit, split_by_seed, to_data
 
-    torch.set_num_threads(max(1, torch.get_num_threads()))
+    torch.set_num_threads(1)  # small graphs: threads only add contention on shared cores
     samples = load_samples(Path(cfg.data))
     if cfg.kind == "voi":
         samples = [(s, g) for s, g in samples if "vi" in g]

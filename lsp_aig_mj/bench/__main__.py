@@ -24,7 +24,12 @@ def main(argv: list[str] | None = None) -> int:
     p_data = sub.add_parser("datagen", help="labelled graphs/s, kinematic vs physics mode")
     p_data.add_argument("--scenario", default="scenarios/jint.yaml")
     p_data.add_argument("--seeds", default="0,1", help="comma-separated seeds")
-    for p in (p_sim, p_plan, p_data):
+    p_eval = sub.add_parser("eval", help="eval throughput: 1 vs 2 workers, Ray vs process pool")
+    p_eval.add_argument("--scenario", default="scenarios/jint.yaml")
+    p_eval.add_argument("--planner", default="naive")
+    p_eval.add_argument("--trials", type=int, default=8, help="trials per configuration")
+    p_eval.add_argument("--sim-seconds", type=float, default=40.0, help="sim time per trial")
+    for p in (p_sim, p_plan, p_data, p_eval):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = parser.parse_args(argv)
@@ -42,6 +47,10 @@ def main(argv: list[str] | None = None) -> int:
 
         seeds = [int(s) for s in args.seeds.split(",")]
         figures = bench_planner(scenario, args.planners.split(","), seeds)
+    elif args.what == "eval":
+        from lsp_aig_mj.bench.eval_bench import bench_eval
+
+        figures = bench_eval(scenario, args.planner, args.trials, args.sim_seconds)
     elif args.what == "datagen":
         from lsp_aig_mj.bench.datagen_bench import bench_datagen
 

@@ -1,0 +1,242 @@
+"""``python -m lsp_aig_mj.eval SCENARIO.yaml --planners a,b --seeds A:B``: planners x seeds.
+
+Each trial runs into ``OUT/trials/<planner>-seed<N>/`` (``summary.json``, plus
+``run.mcap`` unless ``--set logging.enabled=false``; rendering is always off).
+Finished trials are skipped, so a killed batch resumes; a trial that crashes is
+recorded as ``crashed`` and the batch goes on. At the end (or on SIGINT/SIGTERM,
+after the running trials stop) ``OUT`` gets ``results.csv``, ``table.md``,
+``scatter_<baseline>_vs_<ref>.png`` and ``summary.json``.
+
+Exit codes: 0 every trial has a result and none crashed, 1 otherwise
+(interrupted, crashed, a worker died), 2 bad input (one line on stderr naming
+the file and field; nothing is run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import signal
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.config import LEARNED_PLANNERS, ConfigError, Scenario, load_scenario
+from lsp_aig_mj.datagen import parse_seed_range
+from lsp_aig_mj.eval.runner import BACKENDS, TrialJob, request_stop, run_batch, trial_path
+
+OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name")
+"""Scenario fields that do not change a trial's outcome (ignored when resuming into OUT)."""
+
+
+@dataclass
+class EvalPlan:
+    """A validated ``eval`` invocation."""
+
+    scenario: Scenario
+    scenario_path: str
+    planners: list[str]
+    seeds: range
+    out: Path
+    workers: int
+    backend: str
+    address: str | None
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    p = OneLineParser(
+        prog="python -m lsp_aig_mj.eval",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("scenario", help="scenario YAML file (see scenarios/)")
+    p.add_argument("--planners", required=True, help="comma-separated, e.g. naive,lsp_gnn,lsp_aig")
+    p.add_argument("--seeds", required=True, help="A:B, the half-open range of evaluation seeds")
+    p.add_argument("--workers", type=int, default=1, help="trials at once (default 1)")
+    p.add_argument("--backend", choices=BACKENDS, default="process")
+    p.add_argument("--address", help="Ray cluster address (--backend ray; default: a local one)")
+    p.add_argument("--out", help="output folder (default logs/eval/<scenario>)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario field, e.g. limits.max_sim_time_s=300")  # fmt: skip
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p.parse_args(argv)
+
+
+def known_planners() -> list[str]:
+    """``run``'s planners plus ``map_seeker``, each only once it is registered."""
+    from lsp_aig_mj.planning import PLANNERS
+    from lsp_aig_mj.run import PLANNER_NAMES
+
+    return [name for name in dict.fromkeys((*PLANNER_NAMES, "map_seeker")) if name in PLANNERS]
+
+
+def eval_scenario(scenario: Scenario) -> Scenario:
+    """The scenario as evaluation runs it: rendering off (no images)."""
+    return scenario.model_copy(
+        update={"render": scenario.render.model_copy(update={"enabled": False})}
+    )
+
+
+def _outcome_fields(scenario: Scenario) -> dict:
+    flat: dict = {}
+
+    def walk(node: object, prefix: str) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(value, f"{prefix}{key}.")
+        elif not prefix[:-1].startswith(OUTCOME_IRRELEVANT):
+            flat[prefix[:-1]] = node
+
+    walk(scenario.model_dump(mode="json"), "")
+    from lsp_aig_mj.trial import file_sha256
+
+    for key, path in sorted(scenario.planner.models.items()):  # a retrained model differs
+        flat[f"planner.models_sha256.{key}"] = file_sha256(path) if Path(path).is_file() else None
+    return flat
+
+
+def check_out_dir(out: Path, scenario: Scenario) -> None:
+    """``OUT`` must be writable and, when it holds trials, hold them for this scenario."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write_test_{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise ConfigError(f"--out {out}: not writable ({err.strerror})") from None
+    try:
+        before = json.loads((out / "scenario.json").read_text())
+    except (OSError, ValueError):
+        return
+    now = _outcome_fields(scenario)
+    changed = sorted(k for k in set(before) | set(now) if before.get(k) != now.get(k))
+    if changed:
+        raise ConfigError(
+            f"--out {out}: holds trials of another scenario setting ({changed[0]}: "
+            f"{before.get(changed[0])!r} there, {now.get(changed[0])!r} now); "
+            "use another --out or remove it"
+        )
+
+
+def validate(args: argparse.Namespace) -> EvalPlan:
+    """Everything that can be refused before any trial runs."""
+    from lsp_aig_mj.run import check_model_file
+
+    scenario = eval_scenario(load_scenario(args.scenario, args.overrides))
+    planners = list(dict.fromkeys(p.strip() for p in args.planners.split(",") if p.strip()))
+    known = known_planners()
+    if not planners:
+        raise ConfigError("--planners: expected a comma-separated list of planners")
+    for planner in planners:
+        if planner not in known:
+            raise ConfigError(
+                f"--planners: unknown planner {planner!r} (known: {', '.join(known)})"
+            )
+    seeds = parse_seed_range(args.seeds)
+    a, b = scenario.seeds.train
+    if seeds.start < b and a < seeds.stop:
+        raise ConfigError(
+            f"--seeds {args.seeds}: overlaps the training seeds [{a}, {b}) of "
+            f"{args.scenario} (seeds.train); evaluation seeds must be disjoint"
+        )
+    if args.workers < 1:
+        raise ConfigError(f"--workers {args.workers}: must be >= 1")
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise ConfigError("--backend ray: ray is not installed (pip install -e '.[ray]')")
+    if args.address and args.backend != "ray":
+        raise ConfigError("--address: only with --backend ray")
+    models = scenario.planner.models
+    for key, path in models.items():
+        if not Path(path).is_file():
+            raise ConfigError(f"{args.scenario}: planner.models.{key}: no such file {path}")
+    for planner in planners:
+        for key in LEARNED_PLANNERS.get(planner, ()):
+            if key not in models:
+                raise ConfigError(f"{args.scenario}: planner.models.{key}: required by {planner}")
+    for key in dict.fromkeys(k for p in planners for k in LEARNED_PLANNERS.get(p, ())):
+        check_model_file(args.scenario, key, models[key], key)
+    out = Path(args.out or Path("logs") / "eval" / scenario.name)
+    check_out_dir(out, scenario)
+    return EvalPlan(scenario, str(args.scenario), planners, seeds, out, args.workers,
+                    args.backend, args.address)  # fmt: skip
+
+
+def make_jobs(plan: EvalPlan) -> list[TrialJob]:
+    """Seed-major order, so a partial batch already pairs planners per seed."""
+    root, jobs = plan.out.resolve(), []
+    for seed in plan.seeds:
+        for planner in plan.planners:
+            out = str(trial_path(root, planner, seed))
+            torch = planner in LEARNED_PLANNERS
+            jobs.append(TrialJob(plan.scenario, planner, seed, out, plan.scenario_path, torch))
+    return jobs
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    try:
+        plan = validate(args)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    from lsp_aig_mj.eval.report import (
+        result_rows,
+        write_report,
+        write_results_csv,
+        write_text_atomic,
+    )
+
+    out = plan.out
+    write_text_atomic(out / "scenario.json", json.dumps(_outcome_fields(plan.scenario), indent=1))
+    jobs = make_jobs(plan)
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in saved:
+        signal.signal(s, lambda signum, frame: request_stop())
+    try:
+        batch = run_batch(jobs, plan.workers, plan.backend, plan.address, not args.no_progress)
+    finally:
+        for s, handler in saved.items():
+            signal.signal(s, handler)
+    keys = [(job.planner, job.seed) for job in jobs]
+    rows = result_rows(batch.summaries[k] for k in keys if k in batch.summaries)
+    write_results_csv(rows, out / "results.csv")
+    missing = len(keys) - len(rows)
+    extra = {
+        "scenario": plan.scenario.name,
+        "scenario_file": plan.scenario_path,
+        "requested_planners": plan.planners,
+        "seeds": [plan.seeds.start, plan.seeds.stop],
+        "backend": plan.backend,
+        "workers": plan.workers,
+        "trials": {
+            "total": len(keys),
+            "done": len(rows),
+            "missing": missing,
+            "ran": batch.ran,
+            "skipped": batch.skipped,
+            "crashed": batch.crashed,
+        },
+        "interrupted": batch.interrupted,
+        "error": batch.error or None,
+        "wall_time_s": batch.wall_time_s,
+        "results_csv": str(out / "results.csv"),
+        "trials_dir": str(out / "trials"),
+    }
+    report = write_report(rows, out, extra=extra)
+    print(Path(report.files["table"]).read_text(), end="")
+    crashed = sum(r["termination"] == "crashed" for r in rows)
+    print(
+        f"\n{plan.scenario.name}: {len(rows)}/{len(keys)} trials ({batch.ran} run, "
+        f"{batch.skipped} already done, {crashed} crashed) in {batch.wall_time_s:.0f} s -> {out}"
+        + (" [interrupted: rerun to resume]" if batch.interrupted else "")
+    )
+    if batch.error:
+        print(f"error: {batch.error}", file=sys.stderr)
+    return 0 if missing == 0 and crashed == 0 and not batch.error else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

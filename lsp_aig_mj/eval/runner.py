@@ -1,0 +1,338 @@
+"""Backends of ``eval``: one trial per (planner, seed), in-process, over a spawn pool or Ray.
+
+A trial is a pure function of (scenario, planner, seed): :func:`run_job` runs it
+into ``OUT/trials/<planner>-seed<N>/`` and returns its summary. A trial that
+raises is recorded as ``crashed`` (a summary with the error, plus ``error.txt``
+with the traceback) and the batch goes on.
+
+:func:`run_batch` skips trials whose ``summary.json`` exists and is not
+``interrupted``, keeps at most as many trials in flight as there are workers,
+and after :func:`request_stop` (the CLI's SIGINT/SIGTERM handler) submits no
+more: running trials end as ``interrupted`` (:data:`lsp_aig_mj.trial.STOP` is
+set in every worker) and the next batch reruns them.
+
+Backends: ``workers == 1`` runs in this process; ``process`` is a spawn-context
+:class:`~concurrent.futures.ProcessPoolExecutor` whose workers pin BLAS/torch
+to one thread; ``ray`` submits a ``num_cpus=1`` task per trial to a local
+cluster (``num_cpus=workers``) or to the cluster at ``address``.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing as mp
+import os
+import signal
+import threading
+import time
+import traceback
+from collections.abc import Iterable
+from concurrent import futures
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from lsp_aig_mj.config import Scenario
+
+BACKENDS = ("process", "ray")
+INTERRUPTED = "interrupted"
+CRASHED = "crashed"
+THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+_STOP_SUBMITTING = threading.Event()
+
+
+@dataclass(frozen=True)
+class TrialJob:
+    """One trial to run; ``out_dir`` is its own folder (absolute, so any worker can write it)."""
+
+    scenario: Scenario
+    planner: str
+    seed: int
+    out_dir: str
+    scenario_path: str = ""
+    use_torch: bool = False
+
+
+@dataclass
+class BatchResult:
+    """What a batch left: every finished summary keyed by (planner, seed), and counts."""
+
+    summaries: dict[tuple[str, int], dict] = field(default_factory=dict)
+    ran: int = 0
+    skipped: int = 0
+    crashed: int = 0
+    interrupted: bool = False
+    error: str = ""
+    wall_time_s: float = 0.0
+
+
+def trial_path(out_root: Path, planner: str, seed: int) -> Path:
+    return Path(out_root) / "trials" / f"{planner}-seed{seed}"
+
+
+def finished_summary(trial_dir: Path) -> dict | None:
+    """The trial's summary when it finished (any termination but ``interrupted``), else None."""
+    try:
+        data = json.loads((Path(trial_dir) / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("termination") == INTERRUPTED:
+        return None
+    return data
+
+
+def pin_threads(use_torch: bool = False) -> None:
+    """One BLAS/OpenMP (and torch, when the planners use it) thread per worker."""
+    os.environ.update(dict.fromkeys(THREAD_VARS, "1"))  # for libraries loaded from now on
+    if use_torch:
+        import torch
+
+        torch.set_num_threads(1)
+
+
+def _stub_summary(job: TrialJob, termination: str, wall_s: float, error: str = "") -> dict:
+    sc = job.scenario
+    summary = dict(scenario=sc.name, environment=sc.environment.name, planner=job.planner,
+                   seed=job.seed, success=False, termination=termination, cost_m=None,
+                   cost_cells=None, wall_time_s=round(wall_s, 3))  # fmt: skip
+    return summary | ({"error": error} if error else {})
+
+
+def run_job(job: TrialJob) -> dict:
+    """Run one trial; a crash becomes a ``crashed`` summary on disk instead of an exception."""
+    from lsp_aig_mj import trial
+
+    if trial.STOP.is_set():
+        return _stub_summary(job, INTERRUPTED, 0.0)
+    out = Path(job.out_dir)
+    spec = trial.TrialSpec(
+        job.scenario, job.planner, job.seed, out, scenario_path=job.scenario_path
+    )
+    (out / "error.txt").unlink(missing_ok=True)  # from an earlier crash of this trial
+    t0 = time.perf_counter()
+    try:
+        return trial.run_trial(spec)
+    except Exception as err:  # a failed trial is a result
+        summary = _stub_summary(
+            job, CRASHED, time.perf_counter() - t0, f"{type(err).__name__}: {err}"
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "error.txt").write_text(traceback.format_exc())
+    except KeyboardInterrupt:  # a cancelled Ray task
+        summary = _stub_summary(job, INTERRUPTED, time.perf_counter() - t0)
+        out.mkdir(parents=True, exist_ok=True)
+    trial.write_json_atomic(out / "summary.json", summary)
+    return summary
+
+
+def request_stop() -> None:
+    """Submit no more trials; trials running in this process end as ``interrupted``."""
+    from lsp_aig_mj import trial
+
+    _STOP_SUBMITTING.set()
+    trial.STOP.set()
+
+
+# --------------------------------------------------------------------------- backends
+
+
+def _init_pool_worker(stop_event, use_torch: bool) -> None:
+    """Pool worker start: one thread each; a signal or the parent's stop event sets STOP."""
+    pin_threads(use_torch)
+    from lsp_aig_mj import trial
+
+    def _stop(signum, frame):  # noqa: ARG001
+        trial.STOP.set()
+
+    signal.signal(signal.SIGINT, _stop)
+    signal.signal(signal.SIGTERM, _stop)
+    threading.Thread(target=lambda: (stop_event.wait(), trial.STOP.set()), daemon=True).start()
+
+
+class _Pool:
+    """A spawn-context process pool (the default backend)."""
+
+    def __init__(self, workers: int, use_torch: bool) -> None:
+        # Workers load numpy (OpenBLAS) before their initializer runs: they must inherit these.
+        self._saved_env = {var: os.environ.get(var) for var in THREAD_VARS}
+        os.environ.update(dict.fromkeys(THREAD_VARS, "1"))
+        ctx = mp.get_context("spawn")
+        self._stop_event = ctx.Event()
+        self._pool = futures.ProcessPoolExecutor(
+            workers, mp_context=ctx, initializer=_init_pool_worker,
+            initargs=(self._stop_event, use_torch),
+        )  # fmt: skip
+        self.capacity = workers
+
+    def submit(self, job: TrialJob) -> futures.Future:
+        return self._pool.submit(run_job, job)
+
+    def wait(self, pending: set, timeout_s: float) -> tuple[set, set]:
+        return futures.wait(pending, timeout_s, return_when=futures.FIRST_COMPLETED)
+
+    def result(self, handle: futures.Future) -> dict:
+        return handle.result()
+
+    def stop(self) -> None:
+        self._stop_event.set()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        for var, value in self._saved_env.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
+
+
+class _Serial(_Pool):
+    """Trials in this process, one after the other (``workers == 1``)."""
+
+    def __init__(self, use_torch: bool) -> None:
+        pin_threads(use_torch)
+        self.capacity = 1
+
+    def submit(self, job: TrialJob) -> futures.Future:
+        fut: futures.Future = futures.Future()
+        fut.set_result(run_job(job))
+        return fut
+
+    def stop(self) -> None:
+        request_stop()
+
+    def close(self) -> None:
+        pass
+
+
+def _ray_run_job(job: TrialJob, cwd: str) -> dict:
+    if os.path.isdir(cwd):  # relative model paths resolve as on the driver
+        os.chdir(cwd)
+    pin_threads(job.use_torch)
+    return run_job(job)
+
+
+class _Ray:
+    """Ray tasks: a fresh local cluster of ``workers`` CPUs, or the cluster at ``address``."""
+
+    def __init__(self, workers: int, address: str | None) -> None:
+        import ray
+
+        self._ray = ray
+        self._owns = not ray.is_initialized()
+        if self._owns:
+            handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+            # "local": a fresh cluster even when `ray start` left one running on this host.
+            ray.init(address=address or "local", num_cpus=None if address else workers,
+                     include_dashboard=False, log_to_driver=False)  # fmt: skip
+            for s, handler in handlers.items():  # keep the caller's stop handlers
+                signal.signal(s, handler)
+        cpus = int(ray.cluster_resources().get("CPU", workers))
+        self.capacity = max(workers, cpus) if address else workers
+        self._task = ray.remote(num_cpus=1)(_ray_run_job)
+        self._cwd = os.getcwd()
+        self._pending: set = set()
+
+    def submit(self, job: TrialJob):
+        ref = self._task.remote(job, self._cwd)
+        self._pending.add(ref)
+        return ref
+
+    def wait(self, pending: set, timeout_s: float) -> tuple[set, set]:
+        done, rest = self._ray.wait(list(pending), num_returns=1, timeout=timeout_s)
+        self._pending.difference_update(done)
+        return set(done), set(rest)
+
+    def result(self, handle) -> dict:
+        try:
+            return self._ray.get(handle)
+        except self._ray.exceptions.TaskCancelledError:
+            return {"termination": INTERRUPTED}
+
+    def stop(self) -> None:
+        for ref in self._pending:
+            self._ray.cancel(ref)
+
+    def close(self) -> None:
+        if self._owns:
+            self._ray.shutdown()
+
+
+def _backend(name: str, workers: int, address: str | None, use_torch: bool):
+    if name == "ray":
+        return _Ray(workers, address)
+    if name != "process":
+        raise ValueError(f"unknown backend {name!r} (known: {', '.join(BACKENDS)})")
+    return _Serial(use_torch) if workers == 1 else _Pool(workers, use_torch)
+
+
+# --------------------------------------------------------------------------- the batch
+
+
+def run_batch(
+    jobs: Iterable[TrialJob],
+    workers: int = 1,
+    backend: str = "process",
+    address: str | None = None,
+    progress: bool = True,
+) -> BatchResult:
+    """Run every unfinished job; returns every finished summary (run now or before)."""
+    from tqdm import tqdm
+
+    from lsp_aig_mj import trial
+
+    t0 = time.perf_counter()
+    _STOP_SUBMITTING.clear()
+    trial.STOP.clear()
+    result = BatchResult()
+    jobs = list(jobs)
+    todo: list[TrialJob] = []
+    for job in jobs:
+        summary = finished_summary(Path(job.out_dir))
+        if summary is None:
+            todo.append(job)
+        else:
+            result.summaries[(job.planner, job.seed)] = summary
+            result.skipped += 1
+    bar = tqdm(total=len(jobs), initial=result.skipped, desc="eval", unit="trial",
+               disable=not progress, dynamic_ncols=True)  # fmt: skip
+    if not todo:
+        bar.close()
+        result.wall_time_s = round(time.perf_counter() - t0, 3)
+        return result
+    use_torch = any(job.use_torch for job in todo)
+    engine = _backend(backend, workers, address, use_torch)
+    queue = iter(todo)
+    pending: set = set()
+    stopped = False
+    try:
+        while True:
+            if _STOP_SUBMITTING.is_set() and not stopped:
+                stopped = result.interrupted = True
+                engine.stop()
+            while not stopped and len(pending) < engine.capacity:
+                job = next(queue, None)
+                if job is None:
+                    break
+                pending.add(engine.submit(job))
+            if not pending:
+                break
+            done, pending = engine.wait(pending, 0.25)
+            for handle in done:
+                try:
+                    summary = engine.result(handle)
+                except Exception as err:  # a dead worker: stop, resume later
+                    result.error = f"{type(err).__name__}: {err} (rerun to resume)"
+                    _STOP_SUBMITTING.set()
+                    continue
+                if summary.get("termination") == INTERRUPTED:
+                    _STOP_SUBMITTING.set()
+                    continue
+                result.summaries[(summary["planner"], summary["seed"])] = summary
+                result.ran += 1
+                result.crashed += summary.get("termination") == CRASHED
+                bar.update(1)
+                bar.set_postfix(crashed=result.crashed, refresh=False)
+    finally:
+        engine.close()
+        bar.close()
+    result.wall_time_s = round(time.perf_counter() - t0, 3)
+    return result
