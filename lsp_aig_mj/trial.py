@@ -34,7 +34,7 @@ from lsp_aig_mj.grid import OCCUPIED, in_bounds, xy_to_cell
 from lsp_aig_mj.mapping import PartialMap
 from lsp_aig_mj.planning import Plan, make_planner
 from lsp_aig_mj.sim import Pose2D, Sim
-from lsp_aig_mj.sim.events import RegionWatcher
+from lsp_aig_mj.sim.events import CueMilestones, RegionWatcher
 from lsp_aig_mj.trial_log import TrialLog
 from lsp_aig_mj.worlds import World, generate
 
@@ -177,6 +177,7 @@ def run_trial(spec: TrialSpec) -> dict:
         )
     )
     watcher = RegionWatcher(world)
+    milestones = CueMilestones(world)
     goal = np.asarray(world.goal_xy_m, float)
 
     dt = sc.rates.physics_dt_s
@@ -218,6 +219,7 @@ def run_trial(spec: TrialSpec) -> dict:
                 scan = sim.scan()
                 pmap.update(scan)
                 log.scan(t, scan, pose)
+                milestones.update(t, pose.xy, pmap.semantic)
                 for event in watcher.update(pose.xy):
                     log.event(t, event.text, kind=event.kind)
                     if event.kind == "reveal":
@@ -284,11 +286,12 @@ def run_trial(spec: TrialSpec) -> dict:
             "replan_ms_p95": _percentile(replan_ms, 95),
             "collisions": sim.wall_contacts,
             "map_revealed": map_revealed,
+            **milestones.summary(),
             "recoveries": supervisor.recoveries,
             "shortest_path_m": world.info.get("shortest_path_m"),
-            "models": {
-                key: {"file": path, "sha256": file_sha256(path)}
-                for key, path in sorted(sc.planner.models.items())
+            "models": {  # the model files this planner used
+                key: {"file": sc.planner.models[key], "sha256": file_sha256(sc.planner.models[key])}
+                for key in LEARNED_PLANNERS.get(spec.planner, ())
             },
             "mcap": str(out / "run.mcap") if sc.logging.enabled else None,
         }

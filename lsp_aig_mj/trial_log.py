@@ -32,6 +32,22 @@ class _Every:
         return False
 
 
+def explain_choice(frontier_id: int, values: dict[str, float]) -> str:
+    """One line on why a learned planner chose a frontier (for ``/events``)."""
+    text = (
+        f"frontier #{frontier_id}: P_S {values['P_S']:.2f}, R_S {values.get('R_S', 0):.0f} m, "
+        f"R_E {values.get('R_E', 0):.0f} m"
+    )
+    if "V_I" in values:
+        text += f", V_I {values['V_I']:.0f} m"
+        if values["V_I"] > values.get("R_E", 0.0):
+            cost = values.get("R_E", 0.0)
+            text = f"went for information (V_I {values['V_I']:.0f} m > cost {cost:.0f} m): " + text
+    if "Q" in values:
+        text += f", Q {values['Q']:.0f} m"
+    return text
+
+
 class TrialLog:
     def __init__(self, out_dir: Path, sc: Scenario, sim: Sim, world: World, metadata: dict):
         self.out_dir = Path(out_dir)
@@ -98,6 +114,10 @@ class TrialLog:
             if self.logger is not None and subgoal is not None:
                 values = plan.frontier_values.get(chosen, {})
                 self.logger.log_decision(time_s, chosen, *subgoal, values=values)
+                if "P_S" in values:
+                    self.logger.log_event(
+                        time_s, explain_choice(chosen, values), "info", "decision"
+                    )
         if self.logger is None:
             return
         self.logger.log_plan(time_s, plan.path_xy_m)

@@ -8,7 +8,6 @@ tests that need a real process (signals, exit codes of ``inspect``) start one.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import io
 import json
 import math
@@ -427,28 +426,6 @@ def test_failed_trials_do_not_stop_the_batch(tmp_path):
     summaries = [json.loads(line) for line in stdout.splitlines()]
     assert [s["seed"] for s in summaries] == [0, 1]  # a failed trial does not stop the batch
     assert all(s["termination"] == "timeout" for s in summaries)
-
-
-def test_summary_records_listed_model_files(tmp_path):
-    model = tmp_path / "gnn.pt"
-    model.write_bytes(b"not really a model, but a file with a hash")
-    digest = hashlib.sha256(model.read_bytes()).hexdigest()
-    out = tmp_path / "out"
-    rc, _ = run_main(
-        [
-            JINT,
-            "--set",
-            f"planner.models.gnn={model}",
-            "--set",
-            "limits.max_sim_time_s=0.5",
-            "--out",
-            out,
-        ]
-    )
-    assert rc == 1
-    s = json.loads((out / "jint" / "naive-seed0" / "summary.json").read_text())
-    text = json.dumps(s["models"])
-    assert "gnn" in s["models"] and str(model) in text and digest in text
 
 
 # --------------------------------------------------------------------------- killed and stopped

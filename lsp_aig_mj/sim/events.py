@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lsp_aig_mj.grid import xy_to_cell
+from lsp_aig_mj.grid import BLUE, RED, xy_to_cell
 from lsp_aig_mj.worlds import World
 
 
@@ -35,3 +35,44 @@ class RegionWatcher:
             self.fired.add("cue_region")
             events.append(WorldEvent("cue_entered", "entered the cue region"))
         return events
+
+
+class CueMilestones:
+    """When the robot first saw the colour cue and first entered a coloured branch.
+
+    ``cue_before_branch`` (J-Intersection, Ring-Office) is the paper's check that
+    the robot gathers the information before committing to a branch: the cue
+    counts as seen once any cue-region cell has a class in the partial map.
+    """
+
+    def __init__(self, world: World):
+        self.world = world
+        shape = world.shape_cells
+        self.cue_mask = world.cue_region.mask(shape) if world.cue_region is not None else None
+        self.branch_mask = np.zeros(shape, bool)
+        for room in world.rooms_of("hallway"):
+            if room.semantic in (RED, BLUE):
+                self.branch_mask |= room.mask(shape)
+        self.cue_seen_s: float | None = None
+        self.branch_entered_s: float | None = None
+
+    def update(self, time_s: float, robot_xy_m: np.ndarray, semantic: np.ndarray) -> None:
+        if self.cue_mask is None:
+            return
+        if self.cue_seen_s is None and bool((semantic[self.cue_mask] >= 0).any()):
+            self.cue_seen_s = time_s
+        if self.branch_entered_s is None:
+            r, c = xy_to_cell(robot_xy_m, self.world.resolution_m)
+            if self.branch_mask[r, c]:
+                self.branch_entered_s = time_s
+
+    def summary(self) -> dict:
+        if self.cue_mask is None:
+            return {}
+        seen, entered = self.cue_seen_s, self.branch_entered_s
+        before = seen is not None and (entered is None or seen <= entered)
+        return {
+            "cue_seen_s": None if seen is None else round(seen, 3),
+            "branch_entered_s": None if entered is None else round(entered, 3),
+            "cue_before_branch": before,
+        }
