@@ -1,0 +1,31 @@
+"""The one-command reproduction at its smallest: datagen -> train -> V_I -> eval."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from lsp_aig_mj import reproduce
+
+
+def test_quick_reproduction_end_to_end(tmp_path) -> None:
+    argv = ["jint", "--profile", "quick", "--workers", "1", "--out", str(tmp_path),
+            "--train-seeds", "2", "--eval-seeds", "1", "--steps", "20"]  # fmt: skip
+    assert reproduce.main(argv) == 0
+    root = tmp_path / "jint" / "quick"
+    summary = json.loads((root / "reproduce.json").read_text())
+    assert summary["train_seeds"] == "0:2" and summary["eval_seeds"] == "10000:10001"
+    for name in ("lsp_gnn", "voi"):
+        card = json.loads((root / "models" / f"{name}.json").read_text())
+        assert card["data"]["graphs_train"] > 0
+    table = Path(summary["table"]).read_text()
+    for planner in ("naive", "lsp_gnn", "lsp_aig"):
+        assert planner in table
+    rows = (root / "eval" / "results.csv").read_text().splitlines()
+    assert len(rows) == 1 + 3  # header + one seed x three planners
+
+
+def test_bad_arguments_exit_2(capsys) -> None:
+    assert reproduce.main(["jint", "--workers", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--workers" in err[0]
