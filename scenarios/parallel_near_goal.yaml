@@ -15,6 +15,8 @@ seeds:
   eval: [10000, 10250]
 planner:
   name: naive
+  models:
+    lsp: models/parallel/lsp_gnn.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
