@@ -7,7 +7,7 @@ seeds:
   train: [0, 500]
   eval: [10000, 10250]
 planner:
-  name: naive
+  name: lsp_gnn  # the main job: the shipped LSP-GNN (lsp_aig once models/parallel/voi.pt ships)
   models:
     lsp: models/parallel/lsp_gnn.pt
 robot:

@@ -1,9 +1,8 @@
 # Parallel-Hallway, started in the hallway next to the goal's (the paper's check that
 # LSP-AIG does not go for the map room when it cannot pay). Same as parallel.yaml except
-# the name and environment.params.start: near_goal -- the generator must accept it:
-# start in a hallway (not a room) adjacent to the goal's, both below the top hallway.
-# Run: python -m lsp_aig_mj.run scenarios/parallel_near_goal.yaml --planner lsp_aig
-#      --set planner.models.lsp=... --set planner.models.voi=...
+# the name and environment.params.start: near_goal: the start is in a hallway (not a
+# room) adjacent to the goal's, both below the top hallway with the map room.
+# Run: python -m lsp_aig_mj.run scenarios/parallel_near_goal.yaml
 name: parallel_near_goal
 environment:
   name: parallel
@@ -14,7 +13,7 @@ seeds:
   train: [0, 500]
   eval: [10000, 10250]
 planner:
-  name: naive
+  name: lsp_gnn  # the main job: the shipped LSP-GNN (lsp_aig once models/parallel/voi.pt ships)
   models:
     lsp: models/parallel/lsp_gnn.pt
 robot:

@@ -16,6 +16,7 @@ import yaml
 from pydantic import ValidationError
 
 from lsp_aig_mj.config import (
+    LEARNED_PLANNERS,
     ConfigError,
     Scenario,
     SeedsConfig,
@@ -73,7 +74,9 @@ def test_shipped_scenarios_validate(path: Path):
     assert isinstance(sc, Scenario)
     assert sc.name == path.stem
     assert sc.environment.name == path.stem.split("_")[0]
-    assert sc.planner.name == "naive"
+    assert sc.planner.name in ("naive", "lsp_gnn", "lsp_aig")
+    for key in LEARNED_PLANNERS.get(sc.planner.name, ()):
+        assert Path(sc.planner.models[key]).is_file(), "the main job runs on shipped models"
     assert not sc.render.enabled  # the main job must not need a GL context
     assert sc.logging.enabled
     (a, b), (c, d) = sc.seeds.train, sc.seeds.eval
@@ -100,7 +103,9 @@ def test_shipped_scenarios_are_all_there():
 def test_minimal_scenario_gets_defaults(tmp_path):
     path = write_yaml(tmp_path / "mini.yaml", {"name": "mini", "environment": {"name": "jint"}})
     sc = load_scenario(path)
-    assert sc.planner.name == "naive"
+    assert sc.planner.name in ("naive", "lsp_gnn", "lsp_aig")
+    for key in LEARNED_PLANNERS.get(sc.planner.name, ()):
+        assert Path(sc.planner.models[key]).is_file(), "the main job runs on shipped models"
     assert sc.seeds.run == [0]
     assert sc.rates.physics_dt_s > 0 and sc.lidar.num_beams > 0
     assert sc.render.backend == "egl" and not sc.render.enabled

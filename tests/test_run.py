@@ -215,7 +215,7 @@ def rerun_jint(tmp_path_factory) -> Batch:
 
 @pytest.fixture(scope="module")
 def naive_parallel(tmp_path_factory) -> Batch:
-    return _batch(tmp_path_factory, "naive_parallel", PARALLEL, "--json")
+    return _batch(tmp_path_factory, "naive_parallel", PARALLEL, "--planner", "naive", "--json")
 
 
 @pytest.fixture(scope="module")
@@ -436,7 +436,7 @@ def test_sigkilled_run_log_is_still_summarised(tmp_path):
     trial.mkdir(parents=True)
     (trial / "summary.json").write_text('{"success": true, "stale": true}\n')  # an old result
     mcap = trial / "run.mcap"
-    with started("lsp_aig_mj.run", PARALLEL, "--out", tmp_path) as proc:
+    with started("lsp_aig_mj.run", PARALLEL, "--planner", "naive", "--out", tmp_path) as proc:
         # The writer flushes every 10 s of sim time (< 1 s wall): wait for real chunks.
         wait_for(lambda: file_size(mcap) > 100_000, 60, proc)
         proc.send_signal(signal.SIGKILL)
@@ -463,7 +463,8 @@ def test_sigkilled_run_log_is_still_summarised(tmp_path):
 @pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
 def test_signal_stops_the_trial_cleanly(tmp_path, signum):
     mcap = tmp_path / "parallel" / "naive-seed0" / "run.mcap"
-    argv = ["lsp_aig_mj.run", PARALLEL, *_seed_args((0, 1)), "--out", tmp_path, "--json"]
+    argv = ["lsp_aig_mj.run", PARALLEL, "--planner", "naive", *_seed_args((0, 1))]
+    argv += ["--out", tmp_path, "--json"]
     with started(*argv) as proc:
         wait_for(lambda: file_size(mcap) > 50_000, 60, proc)  # inside the trial loop
         proc.send_signal(signum)
