@@ -72,7 +72,8 @@ def format_text(log: RunLog) -> str:
     if log.read_error:
         lines.append(f"  read: {log.read_error}")
     if s["run"]:
-        lines.append("run: " + " ".join(f"{k}={v}" for k, v in sorted(s["run"].items())))
+        shown = {k: v for k, v in s["run"].items() if k != "scenario_json"}  # long; in --json
+        lines.append("run: " + " ".join(f"{k}={v}" for k, v in sorted(shown.items())))
     if s["outcome"]:
         keys = ["success", "termination", "cost_m", "cost_cells"]
         keys += sorted(k for k in s["outcome"] if k not in keys)

@@ -13,12 +13,14 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import platform
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from lsp_aig_mj import __version__
@@ -194,6 +196,9 @@ def run_trial(spec: TrialSpec) -> dict:
         "planner": spec.planner,
         "seed": spec.seed,
         "lsp_aig_mj": __version__,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
         "scenario_json": sc.model_dump_json(),
     }
     log = TrialLog(out, sc, sim, world, metadata)
