@@ -59,6 +59,20 @@ class Canvas:
         self.rooms.append(room)
         return room
 
+    def world(self, env: str, seed: int, rng, start_rc, goal_rc, **fields) -> World:
+        """The drawing as a World; the start heading is drawn from ``rng`` (uniform)."""
+        return World(
+            env=env,
+            seed=seed,
+            occupancy=self.occupancy,
+            semantic=self.semantic,
+            rooms=self.rooms,
+            start_xy_m=cell_xy(start_rc),
+            start_yaw_rad=float(rng.uniform(-np.pi, np.pi)),
+            goal_xy_m=cell_xy(goal_rc),
+            **fields,
+        )
+
     def door(self, rect: Rect, semantic: int) -> None:
         """Open a one-cell-thick gap in a wall."""
         if min(rect[2] - rect[0], rect[3] - rect[1]) != 1:

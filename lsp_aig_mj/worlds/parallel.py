@@ -30,7 +30,7 @@ import numpy as np
 
 from lsp_aig_mj import grid
 from lsp_aig_mj.grid import BLUE, HALLWAY, RED
-from lsp_aig_mj.worlds.checks import Canvas, cell_xy, finish, traversable, with_retries
+from lsp_aig_mj.worlds.checks import Canvas, finish, traversable, with_retries
 from lsp_aig_mj.worlds.world import DEFAULT_INFLATION_M, Room, World, WorldGenerationError
 
 ENV = "parallel"
@@ -105,15 +105,12 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
         start_rc, goal_rc = _start_goal_near(canvas, rng, map_room, hallways, inflation_m)
     else:
         start_rc, goal_rc = _start_goal(canvas, rng, map_room, inflation_m)
-    world = World(
-        env=ENV,
-        seed=seed,
-        occupancy=canvas.occupancy,
-        semantic=canvas.semantic,
-        rooms=canvas.rooms,
-        start_xy_m=cell_xy(start_rc),
-        start_yaw_rad=float(rng.uniform(-np.pi, np.pi)),
-        goal_xy_m=cell_xy(goal_rc),
+    world = canvas.world(
+        ENV,
+        seed,
+        rng,
+        start_rc,
+        goal_rc,
         map_room=map_room,
         info={
             "map_room_end": map_end,

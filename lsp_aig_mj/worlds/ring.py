@@ -43,7 +43,6 @@ import numpy as np
 from lsp_aig_mj.grid import BLUE, HALLWAY, RED
 from lsp_aig_mj.worlds.checks import (
     Canvas,
-    cell_xy,
     check_cut_off,
     check_hidden,
     finish,
@@ -94,15 +93,12 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
     flip = canvas.flip_rows()
     cue, first = flip(cue), {side: flip(room) for side, room in first.items()}
 
-    world = World(
-        env=ENV,
-        seed=seed,
-        occupancy=canvas.occupancy,
-        semantic=canvas.semantic,
-        rooms=canvas.rooms,
-        start_xy_m=cell_xy(start_rc),
-        start_yaw_rad=float(rng.uniform(-np.pi, np.pi)),
-        goal_xy_m=cell_xy(goal_rc),
+    world = canvas.world(
+        ENV,
+        seed,
+        rng,
+        start_rc,
+        goal_rc,
         cue_region=cue,
         info={
             "goal_side": goal_side,
