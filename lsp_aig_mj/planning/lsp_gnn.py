@@ -28,6 +28,7 @@ from lsp_aig_mj.planning.base import (
     robot_goal_cells,
 )
 from lsp_aig_mj.planning.distances import (
+    attach_cell,
     frontier_distances_cells,
     frontier_pairwise_distances_cells,
     goal_distance_field_cells,
@@ -104,15 +105,19 @@ class LspGnnPlanner(Planner):
         frontiers = self.tracked_frontiers(partial_map)
         robot_rc, goal_rc = robot_goal_cells(robot_xy_m, goal_xy_m, res)
 
-        known_path, _ = grid_path_cells(grid.known_traversable, grid.passable, robot_rc, goal_rc)
-        if len(known_path):  # the goal is reachable through known space
+        robot_field = robot_distance_field_cells(grid, robot_rc)
+        goal_cell = attach_cell(grid.known_traversable, grid.passable, goal_rc)
+        if goal_cell is not None and np.isfinite(robot_field[goal_cell[0]]):
+            # The goal is reachable through known space: the plain shortest path.
+            known_path, _ = grid_path_cells(
+                grid.known_traversable, grid.passable, robot_rc, goal_rc
+            )
             return Plan(
                 cells_to_path_xy(known_path, grid.known_traversable, robot_xy_m, goal_xy_m, res),
                 np.asarray(goal_xy_m, float)[:2].copy(), None, True, path_cost_m(known_path, res),
                 frontiers, {},
             )  # fmt: skip
         usable = [f for f in frontiers if f.id not in self.set_aside_ids] or frontiers
-        robot_field = robot_distance_field_cells(grid, robot_rc)
         goal_field = goal_distance_field_cells(grid, goal_rc, usable)
         d_robot = frontier_distances_cells(robot_field, usable) * res
         d_goal = frontier_distances_cells(goal_field, usable) * res
