@@ -88,6 +88,9 @@ class PlanningConfig(_Strict):
     inflation_m: float = Field(0.75, ge=0)
     min_frontier_size_m: float = Field(0.8, ge=0)
     max_frontiers: int = Field(8, gt=0, le=14)
+    switch_margin_m: float = Field(
+        0.0, ge=0, description="learned planners keep their last frontier within this Q margin"
+    )
 
 
 class PlannerConfig(_Strict):

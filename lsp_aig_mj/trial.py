@@ -122,7 +122,8 @@ def build_planner(scenario: Scenario, planner: str, world: World):
         models = scenario.planner.models
         voi = models.get("voi") if planner == "lsp_aig" else None
         return make_planner(planner, model_path=models["lsp"], voi_model_path=voi,
-                            max_frontiers=p.max_frontiers, **common)  # fmt: skip
+                            max_frontiers=p.max_frontiers, switch_margin_m=p.switch_margin_m,
+                            **common)  # fmt: skip
     return make_planner(planner, **common)
 
 

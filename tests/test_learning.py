@@ -134,3 +134,33 @@ def test_lsp_gnn_reaches_the_goal_in_mujoco(model_file, tmp_path) -> None:
     log = read_run(tmp_path / "jint" / "lsp_gnn-seed10001" / "run.mcap")
     assert log.decisions and "P_S" in log.decisions[0].values and "Q" in log.decisions[0].values
     assert np.isfinite(log.decisions[0].values["Q"])
+
+
+def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(model_file) -> None:
+    from lsp_aig_mj.mapping import PartialMap
+    from lsp_aig_mj.planning import make_planner
+
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 20:40] = 0  # an observed corridor open at both ends
+    pmap.occupancy[11, 20:40] = pmap.occupancy[18, 20:40] = 1
+    robot, goal = np.array([12.0, 6.0]), np.array([12.0, 11.0])  # goal straight "up", unknown
+
+    def run(margin: float, gaps: list[float]) -> list[int]:
+        planner = make_planner("lsp_gnn", model_path=str(model_file), switch_margin_m=margin)
+        planner.reset()
+        chosen = []
+        for gap in gaps:  # gap > 0 favours the left frontier by `gap` metres of R_S
+
+            def fake(partial_map, frontiers, goal_xy_m, gap=gap):
+                left = min(frontiers, key=lambda f: f.subgoal_xy_m[0]).id
+                return {f.id: {"P_S": 0.9, "R_S": 0.0 if f.id == left else gap, "R_E": 5.0}
+                        for f in frontiers}  # fmt: skip
+
+            planner.estimate = fake
+            plan = planner.plan(pmap, robot, goal)
+            chosen.append(plan.target_xy_m[0] < robot[0])  # True: went left
+        return chosen
+
+    gaps = [3.0, -1.0, -1.0, -12.0]  # left better, then right slightly, then right clearly
+    assert run(0.0, gaps) == [True, False, False, False]  # no hysteresis: flips at once
+    assert run(5.0, gaps) == [True, True, True, False]  # keeps left until right wins by > 5 m

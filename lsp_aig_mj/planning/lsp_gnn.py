@@ -48,6 +48,7 @@ class LspGnnPlanner(Planner):
         model_path: str,
         voi_model_path: str | None = None,
         max_frontiers: int = 8,
+        switch_margin_m: float = 0.0,
         **params,
     ):
         super().__init__(**params)
@@ -63,11 +64,15 @@ class LspGnnPlanner(Planner):
         if voi_model_path:
             self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
         self.max_frontiers = int(max_frontiers)
+        self.switch_margin_m = float(switch_margin_m)
+        """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
+        self._last_choice: int | None = None
         self.estimates: dict[int, dict[str, float]] = {}
 
     def reset(self) -> None:
         super().reset()
         self.estimates = {}
+        self._last_choice = None
 
     def estimate(self, partial_map: PartialMap, frontiers, goal_xy_m) -> dict[int, dict]:
         """Network estimates per frontier id (one forward pass per network)."""
@@ -136,7 +141,14 @@ class LspGnnPlanner(Planner):
         success = d_goal[keep] + np.array([props[i]["R_S"] for i in keep])
         explore = np.array([props[i]["R_E"] - props[i].get("V_I", 0.0) for i in keep])
         result = best_ordering(d_robot[keep], pair, p[keep], success, explore)
-        chosen = sel[result.first]
+        first = result.first
+        ids = [f.id for f in sel]
+        if self.switch_margin_m > 0 and self._last_choice in ids:
+            last = ids.index(self._last_choice)
+            if result.q_values[last] <= result.q_values[first] + self.switch_margin_m:
+                first = last
+        chosen = sel[first]
+        self._last_choice = chosen.id
 
         values = {}
         for i, f in enumerate(cands):
@@ -175,5 +187,5 @@ class LspGnnPlanner(Planner):
 class LspAigPlanner(LspGnnPlanner):
     """LSP-AIG: LSP-GNN whose exploration cost subtracts the learned V_I (Eq. 3)."""
 
-    def __init__(self, model_path: str, voi_model_path: str, max_frontiers: int = 8, **params):
-        super().__init__(model_path, voi_model_path, max_frontiers, **params)
+    def __init__(self, model_path: str, voi_model_path: str, **params):
+        super().__init__(model_path, voi_model_path, **params)
