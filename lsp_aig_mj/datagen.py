@@ -129,6 +129,7 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
         min_frontier_size_m=sc.planning.min_frontier_size_m,
     )  # fmt: skip
     goal = np.asarray(world.goal_xy_m)
+    known_grid = planner.known.known_grid  # the inflated known map, built once per world
     samples: list[dict] = []
 
     def on_replan(time_s, pmap, pose, plan, _planner) -> None:
@@ -136,7 +137,7 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
         if not frontiers or plan.goal_in_known_space:
             return
         labels = label_frontiers(
-            world.occupancy, pmap, frontiers, pose.xy, goal, inflation_m=sc.planning.inflation_m
+            None, pmap, frontiers, pose.xy, goal, sc.planning.inflation_m, known_grid=known_grid
         )
         graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m)
         samples.append(sample_from(graph, labels))
