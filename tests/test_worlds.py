@@ -85,7 +85,10 @@ def test_rooms_are_floor_of_their_class_and_reachable(worlds, env) -> None:
         for room in w.rooms:
             assert room.kind in ROOM_KINDS
             cells = w.semantic[room.row0 : room.row1, room.col0 : room.col1]
-            assert (cells == room.semantic).all(), room
+            free = ~w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
+            assert (cells[free] == room.semantic).all(), room
+            # Only the Ring-Office's screen walls stand inside a room: one line, not the room.
+            assert free.mean() > 0.85 if room.kind == "dead_end" else free.all(), room
             assert reach[room.row0 : room.row1, room.col0 : room.col1].any(), room
 
 
@@ -240,6 +243,31 @@ def test_ring_three_way_start_and_cue(worlds) -> None:
         assert len(w.rooms_of("dead_end")) >= 20
         sides.append(goal_side)
     assert 15 <= sides.count("left") <= 35
+
+
+def test_ring_rooms_are_screened_from_the_hallways(worlds) -> None:
+    """Walking the hallways' centre lines shows no more than part of each dead-end room:
+    the screen hides the rest, which is what lures an optimistic planner inside."""
+    range_cells = LIDAR_RANGE_M / grid.RESOLUTION_M
+    for w in worlds["ring"][:2]:
+        origins = []
+        for hall in w.rooms_of("hallway"):
+            mid_r, mid_c = (hall.row0 + hall.row1) // 2, (hall.col0 + hall.col1) // 2
+            if hall.row1 - hall.row0 > hall.col1 - hall.col0:
+                origins += [(r, mid_c) for r in range(hall.row0, hall.row1, 4)]
+            else:
+                origins += [(mid_r, c) for c in range(hall.col0, hall.col1, 4)]
+        goal_room = [r for r in w.rooms_of("dead_end") if r.contains_cell(w.goal_rc)]
+        hidden_fractions = []
+        for room in w.rooms_of("dead_end"):
+            if room in goal_room:
+                continue
+            cells = np.argwhere(room.mask(w.shape_cells) & ~w.occupancy)
+            seen = np.zeros(len(cells), bool)
+            for o in origins:
+                seen |= visible(w.occupancy, o, cells, range_cells)
+            hidden_fractions.append(1.0 - seen.mean())
+        assert min(hidden_fractions) >= 0.2, hidden_fractions
 
 
 # --- CLI -------------------------------------------------------------------------------

@@ -58,6 +58,8 @@ HALF = W // 2
 ROOM_DEEP_CELLS = 16
 ROOM_WIDTH_CELLS = (14, 22)
 DOOR_CELLS = 6
+SCREEN_GAP_CELLS = 6
+"""Gap between a room's screen wall and its back wall (the way round the screen)."""
 LEG_LEAD_CELLS = 7
 """Plain floor between the spur and the cue: the spur's bottom corner shows this much of the leg."""
 INTERSECTION_CLEAR_CELLS = 12
@@ -132,30 +134,43 @@ def fill_spans(rng: np.random.Generator, lo: int, hi: int) -> list[tuple[int, in
 
 
 def _rooms_along(canvas, rng, spans, wall: int, direction: int, vertical: bool, avoid=()):
-    """Dead-end rooms on spans behind hallway wall line ``wall``, going ``direction`` (+1/-1).
+    """Screened dead-end rooms on spans behind hallway wall line ``wall``, going ``direction``.
 
-    ``vertical``: the wall is a column (rooms beside a left/right hallway). Doors
-    stay clear of the column (or row) intervals in ``avoid``; a room that cannot
-    get a door is left solid.
+    ``vertical``: the wall is a column (rooms beside a left/right hallway). Each
+    room's door sits at one end of its span, and a screen wall runs from beside
+    the door to ``SCREEN_GAP_CELLS`` short of the back wall, so the hallway sees a
+    door-wide strip and the rest of the room stays hidden until the robot walks in
+    and round the screen (the lure an optimistic planner falls for). Doors stay
+    clear of the column (or row) intervals in ``avoid``; a room that cannot get a
+    door is left solid.
     """
     near, far = (
         (wall + 1, wall + 1 + ROOM_DEEP_CELLS) if direction > 0 else (wall - ROOM_DEEP_CELLS, wall)
     )
+    screen_near, screen_far = (
+        (near, far - SCREEN_GAP_CELLS) if direction > 0 else (near + SCREEN_GAP_CELLS, far)
+    )
     for a, b in spans:
-        offsets = [
-            o
-            for o in range(a + 1, b - DOOR_CELLS)
+        ends = [(a + 1, +1), (b - 1 - DOOR_CELLS, -1)]
+        if rng.random() < 0.5:
+            ends.reverse()
+        ends = [
+            (o, side)
+            for o, side in ends
             if not any(o < y1 and x0 < o + DOOR_CELLS for x0, y1 in avoid)
         ]
-        if not offsets:
+        if not ends:
             continue
-        o = offsets[int(rng.integers(0, len(offsets)))]
+        o, side = ends[0]
+        screen = o + DOOR_CELLS + 1 if side > 0 else o - 2
         if vertical:
             canvas.room("dead_end", (a, near, b, far), HALLWAY)
             canvas.door((o, wall, o + DOOR_CELLS, wall + 1), HALLWAY)
+            canvas.wall((screen, screen_near, screen + 1, screen_far))
         else:
             canvas.room("dead_end", (near, a, far, b), HALLWAY)
             canvas.door((wall, o, wall + 1, o + DOOR_CELLS), HALLWAY)
+            canvas.wall((screen_near, screen, screen_far, screen + 1))
 
 
 def _top_side(canvas, rng, top, left, right, cs, goal_side, colours):
