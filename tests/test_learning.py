@@ -151,7 +151,7 @@ def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(mod
         chosen = []
         for gap in gaps:  # gap > 0 favours the left frontier by `gap` metres of R_S
 
-            def fake(partial_map, frontiers, goal_xy_m, gap=gap):
+            def fake(partial_map, frontiers, goal_xy_m, planning_grid=None, gap=gap):
                 left = min(frontiers, key=lambda f: f.subgoal_xy_m[0]).id
                 return {f.id: {"P_S": 0.9, "R_S": 0.0 if f.id == left else gap, "R_E": 5.0}
                         for f in frontiers}  # fmt: skip

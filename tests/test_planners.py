@@ -89,6 +89,39 @@ def test_pairwise_frontier_distance():
     assert d[0, 1] == pytest.approx(11.0) and d[1, 0] == d[0, 1]
 
 
+def test_geodesic_graph_fields_match_mcp_fields():
+    """scipy Dijkstra on the cell graph gives MCP's fields exactly, sources in or out of
+    traversable space, and the pairwise frontier distances built on it agree."""
+    from lsp_aig_mj.grid import GeodesicGraph, distance_field_cells
+
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        occ = np.full((60, 70), UNKNOWN)
+        occ[10:40, 15:50] = np.where(rng.random((30, 35)) < 0.15, OCCUPIED, FREE)
+        occ[[10, 39], 15:50] = OCCUPIED  # walls with doorways: one frontier per doorway
+        occ[10:40, [15, 49]] = OCCUPIED
+        for c in (18, 30, 42):
+            occ[10, c : c + 4] = FREE
+        for c in (22, 37):
+            occ[39, c : c + 4] = FREE
+        occ[25:29, 49] = FREE
+        grid = make_planning_grid(occ)
+        free_cells = np.argwhere(grid.known_traversable)
+        frontiers = detect_frontiers(occ, min_frontier_size_m=RES)
+        assert len(frontiers) >= 4
+        sources = [free_cells[:1], free_cells[-3:], *[f.cells for f in frontiers]]
+        fields = GeodesicGraph(grid.known_traversable).fields(sources)
+        for field, cells in zip(fields, sources, strict=True):
+            assert np.array_equal(field, distance_field_cells(grid.known_traversable, cells))
+        pair = frontier_pairwise_distances_cells(grid, frontiers)
+        for i, f in enumerate(frontiers):
+            field = distance_field_cells(grid.known_traversable, f.cells)
+            expect = frontier_distances_cells(field, frontiers)
+            expect[i] = 0.0
+            assert np.array_equal(pair[i], expect)
+    assert GeodesicGraph(np.zeros((3, 3), bool)).fields([np.array([[1, 1]])])[0][1, 1] == 0.0
+
+
 def test_robot_inside_inflation_is_attached():
     occ = np.zeros((10, 10), np.int8)
     occ[:, 0] = OCCUPIED

@@ -64,7 +64,9 @@ from lsp_aig_mj.grid import FREE, NUM_CLASSES, OCCUPIED, cell_to_xy, xy_to_cell
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.distances import (
     DEFAULT_INFLATION_M,
+    PlanningGrid,
     attach_cell,
+    field_at_cells,
     field_from_cell,
     make_planning_grid,
 )
@@ -156,10 +158,13 @@ def build_graph(
     class_radius_cells: int = DEFAULT_CLASS_RADIUS_CELLS,
     goal_distance: str = "geodesic",
     inflation_m: float = DEFAULT_INFLATION_M,
+    planning_grid: PlanningGrid | None = None,
 ) -> PartialMapGraph:
     """The :class:`PartialMapGraph` of ``partial_map`` with one subgoal node per frontier.
 
-    Frontier ids must be unique (track them with a FrontierTracker first).
+    Frontier ids must be unique (track them with a FrontierTracker first). A
+    planner that already inflated this map passes its ``planning_grid`` (same
+    ``inflation_m``) to save redoing it.
     """
     if goal_distance not in ("geodesic", "euclidean"):
         raise ValueError(f"goal_distance must be 'geodesic' or 'euclidean', got {goal_distance!r}")
@@ -193,7 +198,13 @@ def build_graph(
     euclid = np.linalg.norm(node_xy[:-1] - goal_xy, axis=1) / res
     goal_len = euclid
     if goal_distance == "geodesic" and N > 1:
-        geo = _goal_distances(occ, res, inflation_m, goal_rc, node_rc[:-1])
+        if (
+            planning_grid is None
+            or planning_grid.occupancy is not occ
+            or (planning_grid.inflation_m != inflation_m)
+        ):
+            planning_grid = make_planning_grid(occ, res, inflation_m)
+        geo = _goal_distances(planning_grid, goal_rc, node_rc[:-1])
         goal_len = np.where(np.isfinite(geo), geo, euclid)
 
     # Features.
@@ -472,36 +483,17 @@ def _attach_subgoals(
     return out
 
 
-def _goal_distances(
-    occ: np.ndarray, res: float, inflation_m: float, goal_rc: np.ndarray, cells: np.ndarray
-) -> np.ndarray:
+def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) -> np.ndarray:
     """Optimistic goal distance (cells) of each cell: unknown counted free, inflated walls
     blocked; cells in the inflation band are entered by a step or attached (``inf``: not
     reached)."""
-    grid = make_planning_grid(occ, res, inflation_m)
     goal = (int(goal_rc[0]), int(goal_rc[1]))
     field = field_from_cell(grid.optimistic_traversable, grid.passable, goal)
-    out = _field_at(field, cells)
+    out = field_at_cells(field, cells)
     for i in np.flatnonzero(~np.isfinite(out)).tolist():
         attached = attach_cell(grid.optimistic_traversable, grid.passable, tuple(cells[i]))
         if attached is not None:
             out[i] = field[attached[0]] + attached[1]
-    return out
-
-
-def _field_at(field: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """Field value at each cell, or the cheapest step into it from an 8-neighbour."""
-    out = np.full(len(cells), np.inf)
-    if len(cells) == 0:
-        return out
-    rows, cols = field.shape
-    for dr, dc in [(0, 0), *_OFFSETS]:
-        r, c = cells[:, 0] + dr, cells[:, 1] + dc
-        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
-        step = _SQRT2 if dr and dc else float(bool(dr or dc))
-        val = np.full(len(cells), np.inf)
-        val[ok] = field[r[ok], c[ok]] + step
-        np.minimum(out, val, out=out)
     return out
 
 

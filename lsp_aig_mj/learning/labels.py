@@ -10,7 +10,7 @@ A frontier's *entry cells* are its cells that are free in the known map
 (inflated or not; frontier cells on an unseen wall are never entries). An
 entry cell in ``U`` is part of ``U``; an inflated entry cell is entered by one
 step from its best 8-neighbour, as the planner does for frontiers
-(:func:`lsp_aig_mj.planning.distances.entry_field_cells`).
+(:func:`lsp_aig_mj.planning.distances.field_at_cells`).
 
 Labels of a frontier:
 

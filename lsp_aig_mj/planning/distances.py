@@ -13,7 +13,7 @@ inflated, plus the frontier cells themselves).
 
 Frontier cells are unknown, so a field through known space never covers them:
 the distance to a frontier is taken to its nearest cell, reached by one step
-from a traversable neighbour (:func:`entry_field_cells`).
+from a traversable neighbour (:func:`field_at_cells`).
 
 A robot drifted into the inflation band (or a goal set close to a wall) is
 *attached* to the nearest traversable cell reachable through non-occupied cells
@@ -23,6 +23,7 @@ within a few cells (:func:`attach_cell`); the distance of that hop is added.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -31,6 +32,7 @@ from lsp_aig_mj.grid import (
     OCCUPIED,
     RESOLUTION_M,
     UNKNOWN,
+    GeodesicGraph,
     distance_field_cells,
     in_bounds,
     inflate,
@@ -67,6 +69,11 @@ class PlanningGrid:
     @property
     def shape(self) -> tuple[int, int]:
         return self.occupancy.shape
+
+    @cached_property
+    def known_graph(self) -> GeodesicGraph:
+        """Graph of ``known_traversable`` (built on first use, once per replan)."""
+        return GeodesicGraph(self.known_traversable)
 
 
 def make_planning_grid(
@@ -130,7 +137,11 @@ def field_from_cell(
 
 def robot_distance_field_cells(grid: PlanningGrid, robot_rc: tuple[int, int]) -> np.ndarray:
     """Robot -> every cell through known free space (one field per replan)."""
-    return field_from_cell(grid.known_traversable, grid.passable, robot_rc)
+    attached = attach_cell(grid.known_traversable, grid.passable, robot_rc)
+    if attached is None:
+        return np.full(grid.shape, np.inf)
+    cell, offset_cells = attached
+    return grid.known_graph.fields([np.array([cell])])[0] + offset_cells
 
 
 def goal_distance_field_cells(
@@ -148,16 +159,19 @@ def goal_distance_field_cells(
     return distance_field_cells(traversable, np.array([goal_rc]))
 
 
-def entry_field_cells(field: np.ndarray) -> np.ndarray:
-    """Per cell, the cost of stepping into it from its best 8-neighbour of ``field``."""
+def field_at_cells(field: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Per cell of ``cells`` ``(n, 2)``: its ``field`` value or the cheapest step into it
+    from an 8-neighbour, whichever is less (``inf`` where neither is finite)."""
+    cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    out = np.full(len(cells), np.inf)
     rows, cols = field.shape
-    padded = np.full((rows + 2, cols + 2), np.inf)
-    padded[1:-1, 1:-1] = field
-    out = np.full(field.shape, np.inf)
-    for dr, dc in _OFFSETS:
-        step = np.sqrt(2.0) if dr and dc else 1.0
-        shifted = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        np.minimum(out, shifted + step, out=out)
+    for dr, dc in [(0, 0), *_OFFSETS]:
+        r, c = cells[:, 0] + dr, cells[:, 1] + dc
+        ok = (r >= 0) & (r < rows) & (c >= 0) & (c < cols)
+        step = np.sqrt(2.0) if dr and dc else float(bool(dr or dc))
+        val = np.full(len(cells), np.inf)
+        val[ok] = field[r[ok], c[ok]] + step
+        np.minimum(out, val, out=out)
     return out
 
 
@@ -169,21 +183,23 @@ def frontier_distances_cells(field: np.ndarray, frontiers: list[Frontier]) -> np
     """
     if not frontiers:
         return np.zeros(0)
-    reach = np.minimum(field, entry_field_cells(field))
-    return np.array([float(reach[f.cells[:, 0], f.cells[:, 1]].min()) for f in frontiers])
+    sizes = [len(f.cells) for f in frontiers]
+    reach = field_at_cells(field, np.concatenate([f.cells for f in frontiers]))
+    return np.minimum.reduceat(reach, np.r_[0, np.cumsum(sizes)[:-1]])
 
 
 def frontier_pairwise_distances_cells(grid: PlanningGrid, frontiers: list[Frontier]) -> np.ndarray:
     """Symmetric ``(n, n)`` frontier <-> frontier distances (cells) through known space.
 
-    One field per frontier but the last (n - 1 fields, about 8 ms each on a
-    200 x 210 grid): call it only for the frontiers that enter the search.
+    One field per frontier but the last, all in one Dijkstra call over the
+    grid's :attr:`~PlanningGrid.known_graph`: call it only for the frontiers
+    that enter the search.
     """
     n = len(frontiers)
     out = np.zeros((n, n))
+    fields = grid.known_graph.fields([f.cells for f in frontiers[:-1]])
     for i in range(n - 1):
-        field = distance_field_cells(grid.known_traversable, frontiers[i].cells)
-        d = frontier_distances_cells(field, frontiers[i + 1 :])
+        d = frontier_distances_cells(fields[i], frontiers[i + 1 :])
         out[i, i + 1 :] = d
         out[i + 1 :, i] = d
     return out

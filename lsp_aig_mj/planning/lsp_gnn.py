@@ -74,13 +74,18 @@ class LspGnnPlanner(Planner):
         self.estimates = {}
         self._last_choice = None
 
-    def estimate(self, partial_map: PartialMap, frontiers, goal_xy_m) -> dict[int, dict]:
+    def estimate(
+        self, partial_map: PartialMap, frontiers, goal_xy_m, planning_grid=None
+    ) -> dict[int, dict]:
         """Network estimates per frontier id (one forward pass per network)."""
         import torch
 
         from lsp_aig_mj.learning.graph import build_graph
 
-        graph = build_graph(partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m)
+        graph = build_graph(
+            partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
+            planning_grid=planning_grid,
+        )  # fmt: skip
         x = torch.from_numpy(graph.x)
         ei = torch.from_numpy(graph.edge_index)
         ea = torch.from_numpy(graph.edge_attr)
@@ -131,7 +136,7 @@ class LspGnnPlanner(Planner):
             return self.failed(frontiers, "no frontier reachable from the robot and the goal")
         cands = [f for f, k in zip(usable, ok, strict=True) if k]
         d_robot, d_goal = d_robot[ok], d_goal[ok]
-        est = self.estimate(partial_map, cands, goal_xy_m)
+        est = self.estimate(partial_map, cands, goal_xy_m, grid)
         default = {"P_S": 0.0, "R_S": 0.0, "R_E": 0.0, "V_I": 0.0}
         props = [est.get(f.id, default) for f in cands]
         p = np.array([e["P_S"] for e in props])
