@@ -139,6 +139,9 @@ class DatagenConfig(_Strict):
     lidar_hz: float = Field(5.0, gt=0)
     replan_hz: float = Field(0.5, gt=0, description="a labelled graph is saved per replan")
     switch_prob: float = Field(0.2, ge=0, le=1, description="per replan: switch planners")
+    cue_first_prob: float = Field(
+        0.0, ge=0, le=1, description="per trial: visit the colour cue first (worlds with one)"
+    )
     max_sim_time_s: float = Field(600.0, gt=0)
 
 

@@ -123,8 +123,12 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
     from lsp_aig_mj.planning.mixed import MixedPlanner
     from lsp_aig_mj.trial import TrialSpec, run_trial
 
+    rng = np.random.default_rng([seed, 7])
+    detour = None
+    if world.cue_region is not None and rng.random() < sc.datagen.cue_first_prob:
+        detour = world.cell_centre_xy(world.cue_region.centre_rc)
     planner = MixedPlanner(
-        world.occupancy, np.random.default_rng([seed, 7]), sc.datagen.switch_prob,
+        world.occupancy, rng, sc.datagen.switch_prob, detour,
         resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
         min_frontier_size_m=sc.planning.min_frontier_size_m,
     )  # fmt: skip

@@ -75,6 +75,41 @@ def test_datagen_is_deterministic(dataset, tmp_path) -> None:
         assert torch.equal(x["x"], y["x"]) and torch.equal(x["ps"], y["ps"])
 
 
+def test_datagen_cue_first_trials_see_the_cue_then_reach_the_goal(tmp_path) -> None:
+    """With ``cue_first_prob: 1`` the datagen robot walks to the hidden cue before anything
+    else: the partial map shows the cue's colour, and the trial still reaches the goal."""
+    from lsp_aig_mj.config import load_scenario
+    from lsp_aig_mj.grid import UNKNOWN
+    from lsp_aig_mj.planning.mixed import MixedPlanner
+    from lsp_aig_mj.trial import TrialSpec, run_trial
+    from lsp_aig_mj.worlds import generate
+
+    sc = datagen.datagen_scenario(load_scenario(JINT))
+    world = generate("jint", 4)
+    cue = world.cue_region.mask(world.shape_cells) & ~world.occupancy
+    seen_at: list[float] = []
+
+    def on_replan(t, pmap, pose, plan, planner) -> None:
+        if not seen_at and (pmap.occupancy[cue] != UNKNOWN).any():
+            seen_at.append(t)
+
+    def run(detour) -> dict:
+        planner = MixedPlanner(
+            world.occupancy, np.random.default_rng(0), 0.0, detour,
+            inflation_m=sc.planning.inflation_m,
+        )  # fmt: skip
+        planner.use_known = True  # switch_prob 0: the known planner throughout
+        spec = TrialSpec(sc, "datagen", 4, tmp_path / str(detour is None), mode="kinematic",
+                         on_replan=on_replan, planner_obj=planner)  # fmt: skip
+        return run_trial(spec)
+
+    direct = run(None)
+    assert direct["success"] and not seen_at  # the known planner never passes the cue
+    with_cue = run(world.cell_centre_xy(world.cue_region.centre_rc))
+    assert with_cue["success"] and seen_at
+    assert with_cue["cost_m"] > direct["cost_m"] + 10.0  # the detour down the alcove and back
+
+
 def test_train_writes_model_and_card(model_file) -> None:
     model, card = load_model(model_file, kind="lsp")
     assert card["data"]["graphs_train"] > 0 and card["data"]["graphs_val"] > 0

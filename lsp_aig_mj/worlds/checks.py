@@ -166,13 +166,19 @@ def connected(mask: np.ndarray, a_rc, b_rc) -> bool:
     return bool(la != 0 and la == lb)
 
 
-def check_hidden(world: World, region: Room, what: str, range_m: float = LIDAR_RANGE_M) -> None:
-    """Raise if any free cell of ``region`` is in lidar view from the start."""
+def check_hidden(
+    world: World, region: Room, what: str, range_m: float = LIDAR_RANGE_M, origins_rc=None
+) -> None:
+    """Raise if any free cell of ``region`` is in lidar view from the start (or from any
+    of ``origins_rc``)."""
     cells = np.argwhere(region.mask(world.shape_cells) & ~world.occupancy)
-    seen = visible(world.occupancy, world.start_rc, cells, range_m / world.resolution_m)
-    if seen.any():
-        r, c = cells[np.argmax(seen)]
-        raise WorldGenerationError(f"{what} cell ({r}, {c}) is in view from the start")
+    origins = [world.start_rc] if origins_rc is None else origins_rc
+    for origin in origins:
+        seen = visible(world.occupancy, origin, cells, range_m / world.resolution_m)
+        if seen.any():
+            r, c = cells[np.argmax(seen)]
+            where = "the start" if origins_rc is None else f"cell {tuple(origin)}"
+            raise WorldGenerationError(f"{what} cell ({r}, {c}) is in view from {where}")
 
 
 def check_cut_off(world: World, trav: np.ndarray, blocked: Room, what: str) -> None:
