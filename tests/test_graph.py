@@ -14,10 +14,10 @@ from lsp_aig_mj.learning.graph import (
     FEATURE_NEIGHBOURS,
     build_graph,
     node_targets,
-    skeleton_mask,
     to_pyg,
 )
 from lsp_aig_mj.learning.labels import FrontierLabels
+from lsp_aig_mj.learning.skeleton import skeleton_mask
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.frontiers import FrontierTracker, detect_frontiers
 
