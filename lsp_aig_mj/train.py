@@ -34,6 +34,7 @@ class TrainConfig(BaseModel):
     val_fraction: float = Field(0.15, ge=0, lt=1)
     seed: int = Field(0, ge=0)
     hidden: int = Field(32, gt=0)
+    context: bool = False  # Architecture.context: graph mean added to every node, MLP head
     layers: int = Field(4, gt=0)
     heads: int = Field(2, gt=0)
 
@@ -102,7 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     val_seeds = split_by_seed(seeds, cfg.val_fraction, cfg.seed)
     train = [to_data(g) for s, g in samples if s not in val_seeds]
     val = [to_data(g) for s, g in samples if s in val_seeds]
-    arch = Architecture(kind=cfg.kind, hidden=cfg.hidden, layers=cfg.layers, heads=cfg.heads)
+    arch = Architecture(
+        kind=cfg.kind, hidden=cfg.hidden, layers=cfg.layers, heads=cfg.heads, context=cfg.context
+    )
     settings = TrainSettings(
         steps=cfg.steps, batch_size=cfg.batch_size, lr=cfg.lr, lr_decay_every=cfg.lr_decay_every,
         lr_decay=cfg.lr_decay, val_fraction=cfg.val_fraction, seed=cfg.seed,

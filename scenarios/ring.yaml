@@ -42,5 +42,3 @@ logging:
 render:
   enabled: false
   backend: egl
-datagen:
-  cue_first_prob: 0.5  # half the trials see the colour cue first: data where it matters

@@ -129,6 +129,26 @@ def test_network_shapes_and_cost_heads() -> None:
     assert bool((out[:, 1:] >= 0).all())  # R_S, R_E are costs
 
 
+def test_context_network_sees_the_whole_graph_and_batches_like_single_graphs() -> None:
+    """With ``context`` a node's output depends on a node it has no path to (through the
+    graph mean), and a batch of two graphs gives each graph's own outputs."""
+    torch.manual_seed(0)
+    net = SubgoalGNN(Architecture(context=True, layers=2)).eval()
+    x = torch.rand(4, 7)
+    ei = torch.tensor([[0, 1, 2, 3], [1, 0, 3, 2]])  # two components: {0, 1}, {2, 3}
+    ea = torch.ones(4, 1)
+    out = net(x, ei, ea)
+    x2 = x.clone()
+    x2[3] += 1.0
+    assert not torch.allclose(net(x2, ei, ea)[0], out[0])  # node 0 sees node 3
+    plain = SubgoalGNN(Architecture(layers=2)).eval()
+    assert torch.allclose(plain(x2, ei, ea)[0], plain(x, ei, ea)[0])  # without context: no
+    both = net(torch.cat([x, x2]), torch.cat([ei, ei + 4], 1), torch.cat([ea, ea]),
+               torch.tensor([0] * 4 + [1] * 4))  # fmt: skip
+    assert torch.allclose(both[:4], out, atol=1e-6)
+    assert torch.allclose(both[4:], net(x2, ei, ea), atol=1e-6)
+
+
 def test_corrupt_or_mismatched_model_is_refused(model_file, tmp_path) -> None:
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"not a model")

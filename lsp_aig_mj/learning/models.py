@@ -20,7 +20,7 @@ from pathlib import Path
 
 import torch
 from torch import nn
-from torch_geometric.nn import GATv2Conv
+from torch_geometric.nn import GATv2Conv, global_mean_pool
 
 NUM_NODE_FEATURES = 7
 COST_SCALE_M = 10.0
@@ -37,6 +37,9 @@ class Architecture:
     hidden: int = 32
     layers: int = 4
     heads: int = 2
+    context: bool = False
+    """Add the graph's mean node embedding to every node after each layer, and an MLP head:
+    lets a subgoal compare its own colour with colours seen anywhere in the map (the cue)."""
 
     @property
     def outputs(self) -> int:
@@ -57,13 +60,31 @@ class SubgoalGNN(nn.Module):
             GATv2Conv(h, h // arch.heads, heads=arch.heads, edge_dim=1) for _ in range(arch.layers)
         )
         self.norms = nn.ModuleList(nn.LayerNorm(h) for _ in range(arch.layers))
-        self.head = nn.Linear(h, arch.outputs)
+        if arch.context:
+            self.contexts = nn.ModuleList(nn.Linear(h, h) for _ in range(arch.layers))
+            self.head = nn.Sequential(
+                nn.Linear(h, h), nn.LeakyReLU(0.1), nn.Linear(h, arch.outputs)
+            )
+        else:
+            self.head = nn.Linear(h, arch.outputs)
 
-    def forward(self, x: torch.Tensor, edge_index: torch.Tensor, edge_attr: torch.Tensor):
+    def forward(
+        self,
+        x: torch.Tensor,
+        edge_index: torch.Tensor,
+        edge_attr: torch.Tensor,
+        batch: torch.Tensor | None = None,
+    ):
+        """Per-node outputs; ``batch`` maps nodes to graphs (``None``: one graph)."""
         h = self.encoder(x)
         e = edge_attr / COST_SCALE_M
-        for conv, norm in zip(self.convs, self.norms, strict=True):
-            h = norm(h + torch.nn.functional.leaky_relu(conv(h, edge_index, e), 0.1))
+        if batch is None:
+            batch = torch.zeros(len(x), dtype=torch.long)
+        for i, (conv, norm) in enumerate(zip(self.convs, self.norms, strict=True)):
+            update = torch.nn.functional.leaky_relu(conv(h, edge_index, e), 0.1)
+            if self.arch.context:
+                update = update + self.contexts[i](global_mean_pool(h, batch))[batch]
+            h = norm(h + update)
         out = self.head(h)
         if self.arch.kind == "lsp":
             # Costs are non-negative: softplus keeps R_S, R_E >= 0 (in metres).

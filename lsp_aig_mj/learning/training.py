@@ -96,7 +96,7 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
     model.eval()
     outs, batches = [], []
     for batch in DataLoader(data, batch_size=32):
-        outs.append(model(batch.x, batch.edge_index, batch.edge_attr))
+        outs.append(model(batch.x, batch.edge_index, batch.edge_attr, batch.batch))
         batches.append(batch)
     if model.arch.kind == "lsp":
         logit = torch.cat([o[b.subgoal_mask, 0] for o, b in zip(outs, batches, strict=True)])
@@ -147,7 +147,7 @@ def fit(
     model.train()
     while step < settings.steps:
         for batch in loader:
-            out = model(batch.x, batch.edge_index, batch.edge_attr)
+            out = model(batch.x, batch.edge_index, batch.edge_attr, batch.batch)
             loss = lsp_loss(out, batch, pos_weight) if arch.kind == "lsp" else voi_loss(out, batch)
             opt.zero_grad()
             loss.backward()

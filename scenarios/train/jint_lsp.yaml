@@ -4,13 +4,14 @@ environment: jint
 kind: lsp
 data: data/jint/lsp
 out: models/jint/lsp_gnn.pt
-steps: 4000
+steps: 8000
 batch_size: 8
 lr: 0.001
-lr_decay_every: 1500
+lr_decay_every: 3000
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
 hidden: 32
 layers: 4
 heads: 2
+context: true  # graph-mean context + MLP head: val AUC 0.940 vs 0.909 (same data)
