@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing as mp
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -194,6 +195,10 @@ def _work(args: tuple) -> tuple[int, int, float]:
     return seed, n, time.perf_counter() - t0
 
 
+def _exit_on_sigterm(signum, _frame) -> None:
+    raise SystemExit(128 + signum)
+
+
 def run_datagen(
     scenario: Scenario,
     seeds: range,
@@ -223,10 +228,16 @@ def run_datagen(
             made += _work(job)[1]
             bar.update(1)
     else:
-        with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
-            for _, n, _ in pool.imap_unordered(_work, jobs):
-                made += n
-                bar.update(1)
+        # SIGTERM's default kills this process alone and orphans the workers: exit through
+        # the pool's context instead, which terminates them (finished seeds are kept).
+        previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
+        try:
+            with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+                for _, n, _ in pool.imap_unordered(_work, jobs):
+                    made += n
+                    bar.update(1)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
     bar.close()
     wall_s = time.perf_counter() - t0
     done = sorted(s for s in finished_seeds(out_root) if s in seeds)

@@ -66,6 +66,37 @@ def test_datagen_resumes_without_redoing_seeds(dataset) -> None:
     assert all(after[s] == before[s] for s in before)
 
 
+def test_datagen_killed_takes_its_workers_with_it(tmp_path) -> None:
+    """SIGTERM to a pooled datagen ends its spawned workers too (none left computing)."""
+    import os
+    import signal
+    import time
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "lsp_aig_mj.datagen", str(JINT), "--seeds", "0:8",
+         "--workers", "2", "--out", str(tmp_path / "d"), "--no-progress"],
+        cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+
+    def children() -> set[int]:
+        out = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
+        return {int(v) for v in out.stdout.split()}
+
+    deadline = time.monotonic() + 60
+    while len(children()) < 2 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    workers = children()
+    assert len(workers) >= 2, "the pool did not start"
+    time.sleep(2.0)  # let the workers get going
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=30) != 0
+    deadline = time.monotonic() + 10
+    while workers and time.monotonic() < deadline:
+        workers = {w for w in workers if os.path.exists(f"/proc/{w}")}
+        time.sleep(0.2)
+    assert not workers, f"workers {workers} outlived the datagen process"
+
+
 def test_datagen_is_deterministic(dataset, tmp_path) -> None:
     datagen.generate_seed(datagen.load_scenario(JINT), 1, tmp_path)  # same seed, fresh folder
     a = torch.load(seed_file(dataset, 1), weights_only=True)
