@@ -222,6 +222,31 @@ def test_lsp_gnn_reaches_the_goal_in_mujoco(model_file, tmp_path) -> None:
     assert np.isfinite(log.decisions[0].values["Q"])
 
 
+def test_lsp_gnn_falls_back_on_a_set_aside_frontier_when_no_other_is_reachable(
+    model_file,
+) -> None:
+    """A frontier set aside after a recovery is avoided, but when every other frontier is
+    cut off from the goal the planner takes it again instead of failing (a jint trial
+    ended ``stuck`` that way: every replan failed once the only way on was set aside)."""
+    from lsp_aig_mj.mapping import PartialMap
+    from lsp_aig_mj.planning import make_planner
+
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 20:40] = 0  # observed corridor
+    pmap.occupancy[11, 20:42] = pmap.occupancy[18, 20:42] = 1
+    pmap.occupancy[11:19, 42] = 1  # the east end opens onto a closed pocket (cols 40-41)
+    robot, goal = np.array([12.0, 6.0]), np.array([2.0, 6.0])  # goal far west, unknown
+    planner = make_planner("lsp_gnn", model_path=str(model_file))
+    planner.reset()
+    first = planner.plan(pmap, robot, goal)
+    west = first.chosen_frontier_id
+    assert first.ok and first.target_xy_m[0] < robot[0]
+    assert len(first.frontiers) == 2  # west (towards the goal) and the east pocket
+    planner.set_aside([west])
+    second = planner.plan(pmap, robot, goal)
+    assert second.ok and second.chosen_frontier_id == west
+
+
 def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(model_file) -> None:
     from lsp_aig_mj.mapping import PartialMap
     from lsp_aig_mj.planning import make_planner

@@ -128,14 +128,12 @@ class LspGnnPlanner(Planner):
                 frontiers, {},
             )  # fmt: skip
         usable = [f for f in frontiers if f.id not in self.set_aside_ids] or frontiers
-        goal_field = goal_distance_field_cells(grid, goal_rc, usable)
-        d_robot = frontier_distances_cells(robot_field, usable) * res
-        d_goal = frontier_distances_cells(goal_field, usable) * res
-        ok = np.isfinite(d_robot) & np.isfinite(d_goal)
-        if not ok.any():
+        cands, d_robot, d_goal = self._reachable(grid, goal_rc, robot_field, usable)
+        if not cands and len(usable) < len(frontiers):
+            # Only set-aside frontiers are reachable: better one of them than giving up.
+            cands, d_robot, d_goal = self._reachable(grid, goal_rc, robot_field, frontiers)
+        if not cands:
             return self.failed(frontiers, "no frontier reachable from the robot and the goal")
-        cands = [f for f, k in zip(usable, ok, strict=True) if k]
-        d_robot, d_goal = d_robot[ok], d_goal[ok]
         est = self.estimate(partial_map, cands, goal_xy_m, grid)
         default = {"P_S": 0.0, "R_S": 0.0, "R_E": 0.0, "V_I": 0.0}
         props = [est.get(f.id, default) for f in cands]
@@ -173,6 +171,17 @@ class LspGnnPlanner(Planner):
             frontiers=frontiers,
             frontier_values=values,
         )  # fmt: skip
+
+    @staticmethod
+    def _reachable(grid, goal_rc, robot_field, frontiers) -> tuple[list, np.ndarray, np.ndarray]:
+        """The frontiers both the robot (known space) and the goal (unknown space) reach,
+        with those distances in metres."""
+        res = grid.resolution_m
+        goal_field = goal_distance_field_cells(grid, goal_rc, frontiers)
+        d_robot = frontier_distances_cells(robot_field, frontiers) * res
+        d_goal = frontier_distances_cells(goal_field, frontiers) * res
+        ok = np.isfinite(d_robot) & np.isfinite(d_goal)
+        return [f for f, k in zip(frontiers, ok, strict=True) if k], d_robot[ok], d_goal[ok]
 
     def _path_through(self, grid, occ, frontiers, chosen, robot_rc, goal_rc) -> np.ndarray:
         """Shortest path to the goal entering unknown space only through ``chosen``."""
