@@ -147,7 +147,13 @@ def test_train_writes_model_and_card(model_file) -> None:
     assert card["seed"] == 0 and card["git_commit"]
     val = card["metrics"]["val"]
     assert 0 <= val["ps_accuracy"] <= 1 and val["rs_mae_m"] is not None
-    assert card["architecture"] == {"kind": "lsp", "hidden": 32, "layers": 4, "heads": 2}
+    assert card["architecture"] == {
+        "kind": "lsp",
+        "hidden": 32,
+        "layers": 4,
+        "heads": 2,
+        "context": False,
+    }
 
 
 def test_network_shapes_and_cost_heads() -> None:
