@@ -281,3 +281,21 @@ def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(mod
     gaps = [3.0, -1.0, -1.0, -12.0]  # left better, then right slightly, then right clearly
     assert run(0.0, gaps) == [True, False, False, False]  # no hysteresis: flips at once
     assert run(5.0, gaps) == [True, True, True, False]  # keeps left until right wins by > 5 m
+
+
+def test_bench_cue_reports_branch_probabilities(model_file, capsys) -> None:
+    """``bench cue`` finds both coloured branches on a J-Intersection, with and without the
+    cue detour, and refuses an environment without a cue (exit 2, one line)."""
+    from lsp_aig_mj.bench.__main__ import main as bench_main
+
+    argv = ["cue", "--scenario", str(JINT), "--model", str(model_file), "--seeds", "10000:10001"]
+    assert bench_main([*argv, "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert figures["cue_seen_maps"] == figures["no_cue_maps"] == 1
+    for key in ("cue_seen", "no_cue"):
+        assert 0.0 <= figures[f"{key}_ps_goal_branch"] <= 1.0
+        assert 0.0 <= figures[f"{key}_ps_other_branch"] <= 1.0
+    parallel = str(ROOT / "scenarios" / "parallel.yaml")
+    assert bench_main(["cue", "--scenario", parallel, "--model", str(model_file)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "environment.name" in err[0]

@@ -1,4 +1,5 @@
-"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval} [--json]``: speed figures."""
+"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval,cue} [--json]``: figures measured in
+one run (speed; ``cue``: whether the base network reads the colour cue)."""
 
 from __future__ import annotations
 
@@ -29,7 +30,11 @@ def main(argv: list[str] | None = None) -> int:
     p_eval.add_argument("--planner", default="naive")
     p_eval.add_argument("--trials", type=int, default=8, help="trials per configuration")
     p_eval.add_argument("--sim-seconds", type=float, default=40.0, help="sim time per trial")
-    for p in (p_sim, p_plan, p_data, p_eval):
+    p_cue = sub.add_parser("cue", help="P_S of the goal-coloured branch with the cue seen or not")
+    p_cue.add_argument("--scenario", default="scenarios/jint.yaml")
+    p_cue.add_argument("--model", default=None, help="LSP-GNN model (default: the scenario's)")
+    p_cue.add_argument("--seeds", default="10000:10012", help="A:B")
+    for p in (p_sim, p_plan, p_data, p_eval, p_cue):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = parser.parse_args(argv)
@@ -55,6 +60,20 @@ def main(argv: list[str] | None = None) -> int:
         from lsp_aig_mj.bench.datagen_bench import bench_datagen
 
         figures = bench_datagen(scenario, [int(s) for s in args.seeds.split(",")])
+    elif args.what == "cue":
+        from lsp_aig_mj.bench.cue_bench import bench_cue
+        from lsp_aig_mj.datagen import parse_seed_range
+
+        try:
+            seeds = list(parse_seed_range(args.seeds))
+            model = args.model or scenario.planner.models["lsp"]
+        except (ConfigError, KeyError) as err:
+            print(f"error: {args.scenario}: planner.models.lsp or --seeds: {err}", file=sys.stderr)
+            return 2
+        if scenario.environment.name not in ("jint", "ring"):
+            print(f"error: {args.scenario}: environment.name: no colour cue", file=sys.stderr)
+            return 2
+        figures = bench_cue(scenario, model, seeds)
     if args.json:
         print(json.dumps(figures))
     else:
