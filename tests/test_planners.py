@@ -78,6 +78,24 @@ def test_frontier_distances_through_known_and_unknown_space():
     assert np.isinf(goal[1, 5])  # unknown space only: never into the known corridor
 
 
+def test_a_goal_seen_beyond_unknown_floor_stays_reachable_through_its_frontier():
+    """The goal was seen (through a gap) in a free pocket the robot cannot reach through
+    known space yet: the plain unknown-space field cannot leave it, so the planner's field
+    also spreads through the pocket's known free cells and the frontier keeps a distance."""
+    occ = np.full((3, 26), UNKNOWN, np.int8)
+    occ[0, :10] = occ[2, :10] = OCCUPIED
+    occ[1, :10] = FREE  # the robot's corridor, cols 0-9
+    occ[1, 14:20] = FREE  # a seen pocket around the goal, across unknown cols 10-13,
+    occ[0, 13:21] = occ[2, 13:21] = occ[1, 20] = OCCUPIED  # walled but for its west side
+    grid = make_planning_grid(occ, RES, 0.0)
+    (f,) = [f for f in detect_frontiers(occ, RES) if (f.cells == (1, 10)).all(1).any()]
+    plain = goal_distance_field_cells(grid, (1, 17), [f])
+    assert np.isinf(frontier_distances_cells(plain, [f])[0])
+    seen = goal_distance_field_cells(grid, (1, 17), [f], through_seen_goal_space=True)
+    assert frontier_distances_cells(seen, [f])[0] == pytest.approx(7.0)  # 17 -> 14 -> 10
+    assert np.isinf(seen[1, 5])  # still never into the robot's corridor
+
+
 def test_pairwise_frontier_distance():
     occ = np.full((3, 12), OCCUPIED, np.int8)
     occ[1, 1:11] = FREE

@@ -145,17 +145,28 @@ def robot_distance_field_cells(grid: PlanningGrid, robot_rc: tuple[int, int]) ->
 
 
 def goal_distance_field_cells(
-    grid: PlanningGrid, goal_rc: tuple[int, int], frontiers: list[Frontier]
+    grid: PlanningGrid,
+    goal_rc: tuple[int, int],
+    frontiers: list[Frontier],
+    through_seen_goal_space: bool = False,
 ) -> np.ndarray:
     """Goal -> every cell through unknown space only (unknown, not inflated, or a frontier cell).
 
-    Once the goal lies in known space this field no longer spreads: plan a
-    plain shortest path then (REFERENCE).
+    Once the goal is reachable through known space, plan a plain shortest path
+    instead (REFERENCE). A goal can also be seen without being reachable that
+    way yet (through a gap, across unknown floor); the field then does not
+    spread at all, and with ``through_seen_goal_space`` it leaves the goal
+    through the known free space connected to it instead (what the planner
+    needs to keep the frontiers leading there; the labels keep the plain field).
     """
     traversable = grid.unknown & ~grid.inflated
     for f in frontiers:
         traversable[f.cells[:, 0], f.cells[:, 1]] = True
     goal_rc = (int(goal_rc[0]), int(goal_rc[1]))
+    seen = in_bounds(np.array(goal_rc), grid.shape) and not grid.unknown[goal_rc]
+    if through_seen_goal_space and seen:
+        around = field_from_cell(grid.known_traversable, grid.passable, goal_rc)
+        traversable |= np.isfinite(around)
     return distance_field_cells(traversable, np.array([goal_rc]))
 
 

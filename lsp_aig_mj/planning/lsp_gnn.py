@@ -177,7 +177,7 @@ class LspGnnPlanner(Planner):
         """The frontiers both the robot (known space) and the goal (unknown space) reach,
         with those distances in metres."""
         res = grid.resolution_m
-        goal_field = goal_distance_field_cells(grid, goal_rc, frontiers)
+        goal_field = goal_distance_field_cells(grid, goal_rc, frontiers, True)
         d_robot = frontier_distances_cells(robot_field, frontiers) * res
         d_goal = frontier_distances_cells(goal_field, frontiers) * res
         ok = np.isfinite(d_robot) & np.isfinite(d_goal)
