@@ -33,7 +33,7 @@ def _branch_probs(scenario: Scenario, gnn, seed: int, with_cue: bool, out: Path)
     found: list[tuple[float, float]] = []
 
     def on_replan(_t, pmap, _pose, plan, planner) -> None:
-        if found or planner._detour_pending:
+        if found or planner.detour_pending:
             return
         if with_cue and not (pmap.occupancy[cue] != UNKNOWN).any():
             return

@@ -43,6 +43,11 @@ class MixedPlanner(Planner):
         self.known.tracker = self.naive.tracker = self.tracker  # one set of frontier ids
         self.use_known = bool(rng.random() < 0.5)
 
+    @property
+    def detour_pending(self) -> bool:
+        """Whether the robot is still on its way to ``detour_xy_m``."""
+        return self._detour_pending
+
     def reset(self) -> None:
         super().reset()
         self.known.reset()
