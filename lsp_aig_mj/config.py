@@ -131,6 +131,15 @@ class RenderConfig(_Strict):
     video: bool = False
 
 
+class GraphConfig(_Strict):
+    """How datagen builds LSP graphs (:func:`lsp_aig_mj.learning.graph.build_graph`); the
+    manifest and the trained models' cards keep it, and the planners build theirs the same."""
+
+    subgoal_class_radius_cells: int = Field(
+        0, ge=0, le=30, description="> 0: nodes take the nearest seen floor class within this"
+    )
+
+
 class DatagenConfig(_Strict):
     """Data generation: trials that switch between the known-map and naive planners."""
 
@@ -143,6 +152,7 @@ class DatagenConfig(_Strict):
         0.0, ge=0, le=1, description="per trial: visit the colour cue first (worlds with one)"
     )
     max_sim_time_s: float = Field(600.0, gt=0)
+    graph: GraphConfig = Field(default_factory=GraphConfig)
 
 
 class Scenario(_Strict):

@@ -144,7 +144,8 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
         labels = label_frontiers(
             None, pmap, frontiers, pose.xy, goal, sc.planning.inflation_m, known_grid=known_grid
         )
-        graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m)
+        graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m,
+                            **sc.datagen.graph.model_dump())  # fmt: skip
         samples.append(sample_from(graph, labels))
 
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode=sc.datagen.mode, on_replan=on_replan,
@@ -256,10 +257,13 @@ def run_datagen(
         "graphs_per_s_this_run": round(made / wall_s, 3) if todo else None,
         "workers": workers,
     }
+    manifest["graph"] = scenario.datagen.graph.model_dump()
     if labels == "voi":
+        from lsp_aig_mj.learning.models import load_model
         from lsp_aig_mj.learning.voi import STEP_M
         from lsp_aig_mj.trial import file_sha256
 
+        manifest["graph"] = load_model(model_path)[1].get("graph", {})  # the base policy's
         manifest["model"] = {"file": str(model_path), "sha256": file_sha256(model_path)}
         manifest["voi_every"] = voi_every
         manifest["step_m"] = STEP_M
@@ -267,7 +271,7 @@ def run_datagen(
     return manifest
 
 
-def _check_label_options(args: argparse.Namespace, out: Path) -> None:
+def _check_label_options(args: argparse.Namespace, out: Path, scenario: Scenario) -> None:
     """``ConfigError`` for label options that do not fit together or with ``out``'s data."""
     from lsp_aig_mj.learning.dataset import MANIFEST, read_manifest
     from lsp_aig_mj.learning.models import ModelFileError, load_model
@@ -289,6 +293,13 @@ def _check_label_options(args: argparse.Namespace, out: Path) -> None:
             raise ConfigError(f"{out / MANIFEST}: not a readable manifest") from None
         if before.get("labels", "lsp") != args.labels:
             raise ConfigError(f"--out {out}: holds {before.get('labels', 'lsp')!r} data")
+        from lsp_aig_mj.learning.graph import graph_params
+
+        if args.labels == "lsp" and graph_params(before.get("graph", {})) != graph_params(
+            scenario.datagen.graph.model_dump()
+        ):
+            raise ConfigError(f"--out {out}: graphs built with other datagen.graph settings "
+                              f"({before.get('graph', {})}); use another --out")  # fmt: skip
         sha = before.get("model", {}).get("sha256")
         if args.model and sha and sha != file_sha256(args.model):
             raise ConfigError(f"--out {out}: made with another --model ({before['model']['file']})")
@@ -322,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         if seeds.start < b and a < seeds.stop:
             raise ConfigError(f"--seeds {args.seeds}: overlaps the evaluation seeds [{a}, {b})")
         out = Path(args.out or f"data/{scenario.name}/{args.labels}")
-        _check_label_options(args, out)
+        _check_label_options(args, out, scenario)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -127,6 +127,7 @@ def main(argv: list[str] | None = None) -> int:
             "subgoals_train": int(sum(int(d.subgoal_mask.sum()) for d in train)),
             "val_seeds": sorted(val_seeds),
         },
+        "graph": manifest.get("graph", {}),  # how the graphs were built; planners do the same
         "seed": cfg.seed,
         "metrics": metrics,
         "git_commit": git_commit(),

@@ -4,7 +4,7 @@ environment:
   name: jint
 seeds:
   run: [0]
-  train: [0, 200]
+  train: [0, 600]
   eval: [10000, 10100]
 planner:
   name: naive
@@ -45,3 +45,7 @@ render:
   backend: egl
 datagen:
   cue_first_prob: 0.5  # half the trials see the colour cue first: data where it matters
+  graph:
+    # Frontiers lie past the floor colours the lidar sees (8 m): take the nearest seen
+    # colour, so a frontier down a branch carries the branch's colour (the cue's match).
+    subgoal_class_radius_cells: 12

@@ -138,6 +138,36 @@ def test_unknown_cell_class_is_voted_and_euclidean_goal_edges():
         assert edges[(node, g.goal_node)] == pytest.approx(expected, rel=1e-6)
 
 
+def test_subgoal_class_radius_takes_the_nearest_seen_colour():
+    """Floor colours seen only up to col 12 (as past the lidar's floor range): the
+    subgoal at (3,20) has none in its 5 x 5 window, the nearest is (3,12) red, 8 away."""
+    pm = corridor_map()
+    pm.semantic[3, 13:20] = -1
+    fs = FrontierTracker().update(detect_frontiers(pm.occupancy, RES))
+    goal = cell_to_xy((3, 28), RES)
+
+    def subgoal_class(**kw) -> list[float]:
+        g = build_graph(pm, fs, goal, node_spacing_cells=6, inflation_m=0.0, **kw)
+        return g.x[g.subgoal_node[fs[0].id], :4].tolist()
+
+    assert subgoal_class() == [0, 0, 0, 0]  # the window rule sees nothing
+    assert subgoal_class(subgoal_class_radius_cells=8) == [0, 0, 1, 0]
+    assert subgoal_class(subgoal_class_radius_cells=7) == [0, 0, 0, 0]  # 8 cells is too far
+    pm.semantic[3, 12] = -1  # now the nearest is (3,11) red; then (3,9) hallway
+    assert subgoal_class(subgoal_class_radius_cells=9) == [0, 0, 1, 0]
+    pm.semantic[3, 10:12] = -1
+    assert subgoal_class(subgoal_class_radius_cells=11) == [0, 1, 0, 0]
+
+
+def test_graph_params_fill_defaults_and_refuse_unknown_keys():
+    from lsp_aig_mj.learning.graph import GRAPH_PARAMS, graph_params
+
+    assert graph_params({}) == GRAPH_PARAMS
+    assert graph_params({"subgoal_class_radius_cells": 12})["subgoal_class_radius_cells"] == 12
+    with pytest.raises(ValueError, match="unknown graph parameters"):
+        graph_params({"colour_radius": 3})
+
+
 def test_unknown_everywhere_gives_all_zero_class():
     pm = corridor_map()
     pm.semantic[:] = -1

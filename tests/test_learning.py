@@ -66,6 +66,22 @@ def test_datagen_resumes_without_redoing_seeds(dataset) -> None:
     assert all(after[s] == before[s] for s in before)
 
 
+def test_datagen_refuses_to_mix_graphs_built_another_way(dataset, capsys) -> None:
+    args = [str(JINT), "--seeds", "0:3", "--out", str(dataset), "--no-progress"]
+    assert datagen.main([*args, "--set", "datagen.graph.subgoal_class_radius_cells=0"]) == 2
+    assert "other datagen.graph settings" in capsys.readouterr().err
+
+
+def test_lsp_aig_refuses_a_voi_model_built_on_other_graphs(model_file, tmp_path) -> None:
+    from lsp_aig_mj.learning.models import save_model
+    from lsp_aig_mj.planning.lsp_gnn import LspAigPlanner
+
+    voi = tmp_path / "voi.pt"
+    save_model(SubgoalGNN(Architecture(kind="voi")), voi, {"kind": "voi", "graph": {}})
+    with pytest.raises(ModelFileError, match="graph .* differs"):
+        LspAigPlanner(str(model_file), str(voi))
+
+
 def test_datagen_killed_takes_its_workers_with_it(tmp_path) -> None:
     """SIGTERM to a pooled datagen ends its spawned workers too (none left computing)."""
     import os
@@ -141,12 +157,15 @@ def test_datagen_cue_first_trials_see_the_cue_then_reach_the_goal(tmp_path) -> N
     assert with_cue["cost_m"] > direct["cost_m"] + 10.0  # the detour down the alcove and back
 
 
-def test_train_writes_model_and_card(model_file) -> None:
+def test_train_writes_model_and_card(model_file, dataset) -> None:
     model, card = load_model(model_file, kind="lsp")
     assert card["data"]["graphs_train"] > 0 and card["data"]["graphs_val"] > 0
     assert card["seed"] == 0 and card["git_commit"]
     val = card["metrics"]["val"]
     assert 0 <= val["ps_accuracy"] <= 1 and val["rs_mae_m"] is not None
+    assert val["choice_graphs"] >= 0
+    # The graph recipe travels scenario -> manifest -> card (the planner builds the same).
+    assert card["graph"] == read_manifest(dataset)["graph"] == {"subgoal_class_radius_cells": 12}
     assert card["architecture"] == {
         "kind": "lsp",
         "hidden": 32,
@@ -154,6 +173,18 @@ def test_train_writes_model_and_card(model_file) -> None:
         "heads": 2,
         "context": False,
     }
+
+
+def test_choice_accuracy_counts_graphs_with_a_choice_by_hand() -> None:
+    from lsp_aig_mj.learning.training import choice_accuracy
+
+    # graph 0: the success has the top P_S (right); graph 1: a failure has it (wrong);
+    # graph 2: all successes, no choice; graph 3: all failures, no choice.
+    prob = np.array([0.9, 0.2, 0.4, 0.7, 0.5, 0.6, 0.1, 0.3])
+    labels = np.array([1, 0, 1, 0, 1, 1, 0, 0])
+    graph = np.array([0, 0, 1, 1, 2, 2, 3, 3])
+    assert choice_accuracy(prob, labels, graph) == (2, 0.5)
+    assert choice_accuracy(prob[4:], labels[4:], graph[4:]) == (0, None)
 
 
 def test_network_shapes_and_cost_heads() -> None:

@@ -26,7 +26,15 @@ goal edge, is-subgoal, is-goal. A skeleton vertex takes its cell's class when
 the partial map knows it and otherwise, like a subgoal node (whose cell is
 unknown), the most frequent known class among the observed free cells of the
 ``(2 r + 1)^2`` window around it (``r = class_radius_cells``; ties -> lower
-class code). The goal node's class is all zeros.
+class code). With ``subgoal_class_radius_cells`` > 0 such nodes instead take the
+class of the *nearest* observed free cell with a known class within that radius
+(ties -> raster order): the floor's class is only seen up to the lidar's floor
+range, short of most frontiers, and a frontier deep in a coloured branch should
+carry the branch's colour. The goal node's class is all zeros.
+
+How a model's graphs are built is part of the model: datagen records these
+parameters in its manifest, ``train`` copies them into the card (``graph``) and
+the planners build their graphs with them (:data:`GRAPH_PARAMS`).
 
 Node order: skeleton vertices (discovery order: raster order of their first
 pixel), then subgoal nodes in the order of ``frontiers``, then the goal node
@@ -61,6 +69,22 @@ from lsp_aig_mj.planning.frontiers import Frontier
 
 DEFAULT_CLASS_RADIUS_CELLS = 2
 """Half-width (cells) of the window a node's semantic class is voted in."""
+
+GRAPH_PARAMS = {
+    "node_spacing_cells": DEFAULT_NODE_SPACING_CELLS,
+    "class_radius_cells": DEFAULT_CLASS_RADIUS_CELLS,
+    "subgoal_class_radius_cells": 0,
+}
+"""The keyword parameters of :func:`build_graph` a dataset and its models share (defaults)."""
+
+
+def graph_params(recorded: dict) -> dict:
+    """``recorded`` (a manifest's or card's ``graph``) with the defaults filled in."""
+    unknown = set(recorded) - set(GRAPH_PARAMS)
+    if unknown:
+        raise ValueError(f"unknown graph parameters {sorted(unknown)}")
+    return {**GRAPH_PARAMS, **recorded}
+
 
 NUM_NODE_FEATURES = NUM_CLASSES + 3
 FEATURE_NEIGHBOURS = NUM_CLASSES
@@ -119,6 +143,7 @@ def build_graph(
     goal_xy_m,
     node_spacing_cells: float = DEFAULT_NODE_SPACING_CELLS,
     class_radius_cells: int = DEFAULT_CLASS_RADIUS_CELLS,
+    subgoal_class_radius_cells: int = 0,
     goal_distance: str = "geodesic",
     inflation_m: float = DEFAULT_INFLATION_M,
     planning_grid: PlanningGrid | None = None,
@@ -172,7 +197,9 @@ def build_graph(
 
     # Features.
     x = np.zeros((N, NUM_NODE_FEATURES), dtype=np.float32)
-    cls = _node_classes(partial_map, node_rc[:-1], V, int(class_radius_cells))
+    cls = _node_classes(
+        partial_map, node_rc[:-1], V, int(class_radius_cells), int(subgoal_class_radius_cells)
+    )
     known = cls >= 0
     x[np.flatnonzero(known), cls[known]] = 1.0
     degree = np.zeros(N, dtype=np.int64)
@@ -316,7 +343,11 @@ def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) 
 
 
 def _node_classes(
-    partial_map: PartialMap, cells: np.ndarray, num_vertices: int, radius: int
+    partial_map: PartialMap,
+    cells: np.ndarray,
+    num_vertices: int,
+    radius: int,
+    nearest_radius: int = 0,
 ) -> np.ndarray:
     """Semantic class per node cell (``-1`` unknown); the last entry is the goal (always -1)."""
     occ, sem = partial_map.occupancy, partial_map.semantic
@@ -332,6 +363,9 @@ def _node_classes(
         return out
     rows, cols = occ.shape
     valid = (occ == FREE) & (sem >= 0) & (sem < NUM_CLASSES)
+    if nearest_radius > 0:
+        out[need] = [_nearest_class(sem, valid, cells[i], nearest_radius) for i in need]
+        return out
     r0 = np.clip(cells[need, 0] - radius, 0, rows)
     r1 = np.clip(cells[need, 0] + radius + 1, 0, rows)
     c0 = np.clip(cells[need, 1] - radius, 0, cols)
@@ -343,3 +377,18 @@ def _node_classes(
         counts[:, k] = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
     out[need] = np.where(counts.sum(axis=1) > 0, counts.argmax(axis=1), -1)
     return out
+
+
+def _nearest_class(sem: np.ndarray, valid: np.ndarray, rc: np.ndarray, radius: int) -> int:
+    """Class of the ``valid`` cell nearest to ``rc`` within ``radius`` (Euclidean), or -1."""
+    r, c = int(rc[0]), int(rc[1])
+    r0, c0 = max(r - radius, 0), max(c - radius, 0)
+    window = valid[r0 : r + radius + 1, c0 : c + radius + 1]
+    rr, cc = np.nonzero(window)
+    if len(rr) == 0:
+        return -1
+    d2 = (rr + r0 - r) ** 2 + (cc + c0 - c) ** 2
+    k = int(np.argmin(d2))  # first of the nearest in raster order
+    if d2[k] > radius * radius:
+        return -1
+    return int(sem[rr[k] + r0, cc[k] + c0])

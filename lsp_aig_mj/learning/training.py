@@ -89,6 +89,22 @@ def auc(scores: np.ndarray, labels: np.ndarray) -> float | None:
     return float((ranks[pos].sum() - pos.sum() * (pos.sum() + 1) / 2) / (pos.sum() * neg.sum()))
 
 
+def choice_accuracy(
+    prob: np.ndarray, labels: np.ndarray, graph: np.ndarray
+) -> tuple[int, float | None]:
+    """Over graphs with both a success and a failure subgoal (a choice to get right):
+    their number and the share whose highest-P_S subgoal is a success."""
+    choices = right = 0
+    for g in np.unique(graph):
+        sel = graph == g
+        y = labels[sel] > 0.5
+        if y.all() or not y.any():
+            continue
+        choices += 1
+        right += bool(y[np.argmax(prob[sel])])
+    return choices, (right / choices if choices else None)
+
+
 @torch.no_grad()
 def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
     if not data:
@@ -105,12 +121,16 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
         ps = torch.cat([b.ps[b.subgoal_mask] for b in batches])
         y_rs = torch.cat([b.rs[b.subgoal_mask] for b in batches])
         y_re = torch.cat([b.re[b.subgoal_mask] for b in batches])
+        graph = torch.cat([b.batch[b.subgoal_mask] + 10**6 * i for i, b in enumerate(batches)])
         succ = ps > 0.5
         prob = torch.sigmoid(logit).numpy()
+        choices, right = choice_accuracy(prob, ps.numpy(), graph.numpy())
         return {
             "subgoals": int(len(ps)),
             "ps_accuracy": float(((prob > 0.5) == succ.numpy()).mean()),
             "ps_auc": auc(prob, ps.numpy()),
+            "choice_graphs": choices,
+            "choice_accuracy": right,
             "rs_mae_m": float((rs[succ] - y_rs[succ]).abs().mean()) if succ.any() else None,
             "re_mae_m": float((re[~succ] - y_re[~succ]).abs().mean()) if (~succ).any() else None,
         }

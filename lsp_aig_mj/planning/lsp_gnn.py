@@ -54,15 +54,23 @@ class LspGnnPlanner(Planner):
         super().__init__(**params)
         import torch
 
-        from lsp_aig_mj.learning.models import load_model
+        from lsp_aig_mj.learning.models import ModelFileError, load_model
 
         # Graphs of a few hundred nodes gain nothing from threads, and under CPU
         # contention extra threads make GATv2's scatter several times slower.
         torch.set_num_threads(1)
         self.model, self.card = load_model(model_path, kind="lsp")
+        self.graph_params = _card_graph(model_path, self.card)
+        """How this model's graphs are built (learning.graph.GRAPH_PARAMS)."""
         self.voi_model = None
         if voi_model_path:
             self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
+            voi_graph = _card_graph(voi_model_path, self.voi_card)
+            if voi_graph != self.graph_params:
+                raise ModelFileError(
+                    f"{voi_model_path}: graph {voi_graph} differs from {model_path}'s "
+                    f"{self.graph_params} (train it on V_I data of that base model)"
+                )
         self.max_frontiers = int(max_frontiers)
         self.switch_margin_m = float(switch_margin_m)
         """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
@@ -84,7 +92,7 @@ class LspGnnPlanner(Planner):
 
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
-            planning_grid=planning_grid,
+            planning_grid=planning_grid, **self.graph_params,
         )  # fmt: skip
         x = torch.from_numpy(graph.x)
         ei = torch.from_numpy(graph.edge_index)
@@ -195,6 +203,16 @@ class LspGnnPlanner(Planner):
             known[chosen.cells[:, 0], chosen.cells[:, 1]] = True
             path, _ = grid_path_cells(known, grid.passable, robot_rc, chosen.subgoal_rc)
         return path
+
+
+def _card_graph(path, card: dict) -> dict:
+    from lsp_aig_mj.learning.graph import graph_params
+    from lsp_aig_mj.learning.models import ModelFileError
+
+    try:
+        return graph_params(card.get("graph", {}))
+    except (ValueError, TypeError) as err:
+        raise ModelFileError(f"{path}: card field graph: {err}") from None
 
 
 @register_planner("lsp_aig")
