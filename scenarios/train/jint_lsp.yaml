@@ -1,13 +1,13 @@
 # LSP-GNN for jint: python -m lsp_aig_mj.train scenarios/train/jint_lsp.yaml
-# Data: python -m lsp_aig_mj.datagen scenarios/jint.yaml --seeds <train range> --workers 2
+# Data: python -m lsp_aig_mj.datagen scenarios/jint.yaml --seeds 0:600 --workers 2
 environment: jint
 kind: lsp
 data: data/jint/lsp
 out: models/jint/lsp_gnn.pt
-steps: 8000
+steps: 24000
 batch_size: 8
 lr: 0.001
-lr_decay_every: 3000
+lr_decay_every: 8000
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
