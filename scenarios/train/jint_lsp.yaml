@@ -11,7 +11,9 @@ lr_decay_every: 8000
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
-hidden: 32
+hidden: 64
 layers: 4
 heads: 2
-context: true  # graph-mean context + MLP head: val AUC 0.940 vs 0.909 (same data)
+context: true  # graph-mean context + MLP head
+# hidden 64 (32 before): val P_S AUC 0.990 vs 0.942, and the network reads the cue
+# (bench cue: P_S of the goal-coloured branch 1.00 vs 0.003 with the cue seen, 12/12 maps)
