@@ -37,6 +37,7 @@ class TrainConfig(BaseModel):
     context: bool = False  # Architecture.context: graph mean added to every node, MLP head
     layers: int = Field(4, gt=0)
     heads: int = Field(2, gt=0)
+    vi_loss: Literal["l1", "l2"] = "l1"  # kind voi: l1 fits the median V_I, l2 the mean
 
 
 def git_commit() -> str:
@@ -110,6 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     settings = TrainSettings(
         steps=cfg.steps, batch_size=cfg.batch_size, lr=cfg.lr, lr_decay_every=cfg.lr_decay_every,
         lr_decay=cfg.lr_decay, val_fraction=cfg.val_fraction, seed=cfg.seed,
+        vi_loss=cfg.vi_loss,
     )  # fmt: skip
     model, metrics = fit(train, val, arch, settings, progress=not args.no_progress)
     manifest = read_manifest(Path(cfg.data))

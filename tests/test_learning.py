@@ -187,6 +187,22 @@ def test_choice_accuracy_counts_graphs_with_a_choice_by_hand() -> None:
     assert choice_accuracy(prob[4:], labels[4:], graph[4:]) == (0, None)
 
 
+def test_voi_loss_l1_and_l2_by_hand() -> None:
+    from torch_geometric.data import Data
+
+    from lsp_aig_mj.learning.training import voi_loss
+
+    # Only the two non-goal subgoals count; errors 10 m and 20 m in units of 10 m: 1, 2.
+    batch = Data(
+        subgoal_mask=torch.tensor([True, True, True, False]),
+        ps=torch.tensor([0.0, 0.0, 1.0, 0.0]),
+        vi=torch.tensor([0.0, 10.0, 0.0, 0.0]),
+    )
+    out = torch.tensor([[10.0], [30.0], [99.0], [99.0]])
+    assert float(voi_loss(out, batch, "l1")) == pytest.approx(1.5)
+    assert float(voi_loss(out, batch, "l2")) == pytest.approx(2.5)
+
+
 def test_network_shapes_and_cost_heads() -> None:
     torch.manual_seed(0)
     net = SubgoalGNN(Architecture())

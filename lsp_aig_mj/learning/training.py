@@ -1,9 +1,9 @@
 """Fitting the subgoal networks: losses, metrics, the training loop.
 
 LSP (``kind="lsp"``): weighted BCE on P_S, L1 on R_S for successes and on R_E
-for failures, subgoal nodes only (REFERENCE). V_I (``kind="voi"``): L1 on V_I
-for frontiers that do not lead to the goal. Validation is split by trial seed
-so no map is in both sets.
+for failures, subgoal nodes only (REFERENCE). V_I (``kind="voi"``): L1 (or, with
+``vi_loss="l2"``, squared error) on V_I for frontiers that do not lead to the goal.
+Validation is split by trial seed so no map is in both sets.
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ class TrainSettings:
     lr_decay: float = 0.5
     val_fraction: float = 0.15
     seed: int = 0
+    vi_loss: str = "l1"
+    """``"l1"`` fits the median V_I, ``"l2"`` the mean: Eq. 3 wants the expected value, and
+    where V_I is 0 in most trials and large in the rest the median is 0."""
 
 
 def to_data(sample: dict) -> Data:
@@ -66,11 +69,12 @@ def voi_mask(batch: Data) -> torch.Tensor:
     return batch.subgoal_mask & (batch.ps < 0.5)
 
 
-def voi_loss(out: torch.Tensor, batch: Data) -> torch.Tensor:
+def voi_loss(out: torch.Tensor, batch: Data, kind: str = "l1") -> torch.Tensor:
     m = voi_mask(batch)
     if not m.any():
         return out.sum() * 0
-    return (out[m, 0] - batch.vi[m]).abs().mean() / COST_SCALE_M
+    err = (out[m, 0] - batch.vi[m]) / COST_SCALE_M
+    return err.abs().mean() if kind == "l1" else err.square().mean()
 
 
 def auc(scores: np.ndarray, labels: np.ndarray) -> float | None:
@@ -141,6 +145,8 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
         "vi_mae_m": float((pred - y).abs().mean()) if len(y) else None,
         "vi_mean_label_m": float(y.mean()) if len(y) else None,
         "vi_zero_baseline_mae_m": float(y.abs().mean()) if len(y) else None,
+        "vi_rmse_m": float((pred - y).square().mean().sqrt()) if len(y) else None,
+        "vi_mean_baseline_rmse_m": float(y.std(correction=0)) if len(y) else None,
     }
 
 
@@ -168,7 +174,10 @@ def fit(
     while step < settings.steps:
         for batch in loader:
             out = model(batch.x, batch.edge_index, batch.edge_attr, batch.batch)
-            loss = lsp_loss(out, batch, pos_weight) if arch.kind == "lsp" else voi_loss(out, batch)
+            if arch.kind == "lsp":
+                loss = lsp_loss(out, batch, pos_weight)
+            else:
+                loss = voi_loss(out, batch, settings.vi_loss)
             opt.zero_grad()
             loss.backward()
             opt.step()

@@ -6,12 +6,14 @@ kind: voi
 data: data/jint/voi
 out: models/jint/voi.pt
 steps: 4000
+vi_loss: l2  # the mean V_I (Eq. 3); with l1 the net predicts the median, 0 (val MAE = predicting 0)
 batch_size: 8
 lr: 0.001
 lr_decay_every: 1500
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
-hidden: 32
+hidden: 64
+context: true  # as the base network (scenarios/train/jint_lsp.yaml)
 layers: 4
 heads: 2
