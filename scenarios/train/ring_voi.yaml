@@ -1,6 +1,6 @@
 # V_I network for LSP-AIG on ring: python -m lsp_aig_mj.train scenarios/train/ring_voi.yaml
 # Data (needs the base policy models/ring/lsp_gnn.pt):
-#   python -m lsp_aig_mj.datagen scenarios/ring.yaml --labels voi --model models/ring/lsp_gnn.pt --seeds 0:80 --voi-every 2 --workers 2
+#   python -m lsp_aig_mj.datagen scenarios/ring.yaml --labels voi --model models/ring/lsp_gnn.pt --seeds 0:24 --voi-every 2 --workers 2
 environment: ring
 kind: voi
 data: data/ring/voi
