@@ -99,7 +99,7 @@ def wait_for_summary(proc: subprocess.Popen, out: Path, timeout_s: float = 60.0)
         (["--planners", "naive,bogus", "--seeds", "10000:10002"], "unknown planner 'bogus'"),
         (["--planners", "naive", "--seeds", "10005:10003"], "--seeds '10005:10003'"),
         (["--planners", "naive", "--seeds", "10003:10003"], "--seeds '10003:10003'"),
-        (["--planners", "naive", "--seeds", "150:250"], "training seeds [0, 200)"),
+        (["--planners", "naive", "--seeds", "550:650"], "training seeds [0, 600)"),
         (["--planners", "naive", "--seeds", "10000:10002", "--workers", "0"], "--workers 0"),
         (["--planners", "naive", "--seeds", "10000:10002", "--backend", "dask"], "--backend"),
         (["--planners", "lsp_gnn", "--seeds", "10000:10002"], "planner.models.lsp: required"),
