@@ -10,7 +10,6 @@ planner:
   name: naive
   models:
     lsp: models/ring/lsp_gnn.pt
-    voi: models/ring/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
@@ -43,7 +42,3 @@ logging:
 render:
   enabled: false
   backend: egl
-datagen:
-  cue_first_prob: 0.5  # half the trials see the colour cue first: data where it matters
-  graph:
-    subgoal_class_radius_cells: 12  # as jint: frontiers carry the nearest seen floor colour
