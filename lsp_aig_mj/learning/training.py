@@ -125,7 +125,10 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
         ps = torch.cat([b.ps[b.subgoal_mask] for b in batches])
         y_rs = torch.cat([b.rs[b.subgoal_mask] for b in batches])
         y_re = torch.cat([b.re[b.subgoal_mask] for b in batches])
-        graph = torch.cat([b.batch[b.subgoal_mask] + 10**6 * i for i, b in enumerate(batches)])
+        offsets = np.cumsum([0] + [b.num_graphs for b in batches[:-1]])
+        graph = torch.cat(
+            [b.batch[b.subgoal_mask] + int(o) for o, b in zip(offsets, batches, strict=True)]
+        )
         succ = ps > 0.5
         prob = torch.sigmoid(logit).numpy()
         choices, right = choice_accuracy(prob, ps.numpy(), graph.numpy())
