@@ -225,6 +225,24 @@ def test_inflated_labels():
     assert not reveal[pm.observed].any()
 
 
+def test_reveal_with_the_true_map_shows_only_wall_faces():
+    """Given the true map, a reveal keeps the walls a lidar would see: the cells that
+    share a side with free space. Corners and the wall's far layers stay unknown."""
+    walls, pm, robot, goal = wide_world()
+    fs = tracked(pm)
+    _, regions = label_frontiers_and_regions(walls, pm, fs, robot, goal, 0.75)
+    reveal = region_reveal_mask(regions.mask(0), pm.occupancy, margin_cells=3,
+                                known_occupancy=walls)  # fmt: skip
+    expected = np.zeros_like(walls)
+    expected[1:10, 16:21] = True  # the up branch's free cells, the frontier row 9 too
+    expected[0, 16:21] = True  # its end wall
+    expected[1:9, 15] = expected[1:9, 21] = True  # its side walls ((9, 15), (9, 21) observed)
+    np.testing.assert_array_equal(reveal, expected)
+    # Without the true map, the plain margin: corners and the second layer too.
+    plain = region_reveal_mask(regions.mask(0), pm.occupancy, margin_cells=3)
+    assert plain[0, 15] and plain[0, 21] and plain[1:9, 14].all() and (plain & ~reveal).any()
+
+
 def test_labels_on_a_generated_world_are_consistent():
     from lsp_aig_mj.worlds import generate
 

@@ -148,7 +148,10 @@ def frontier_regions(
 
 
 def region_reveal_mask(
-    region_mask: np.ndarray, occupancy: np.ndarray, margin_cells: int = 3
+    region_mask: np.ndarray,
+    occupancy: np.ndarray,
+    margin_cells: int = 3,
+    known_occupancy: np.ndarray | None = None,
 ) -> np.ndarray:
     """Unobserved cells within ``margin_cells`` (chessboard) of a region.
 
@@ -157,11 +160,22 @@ def region_reveal_mask(
     resolution) + 1`` (3 at 0.75 m / 0.4 m) the band and the walls bounding it
     are included. Meant for V_I labels ("the partial map with the region behind
     frontier a revealed").
+
+    With ``known_occupancy`` (the true map), wall cells are kept only where they
+    touch free space (8-neighbours; free after the reveal or already observed):
+    the faces a lidar would see. Thicker walls stay unknown, as in a map built
+    from scans, so the revealed map looks like one the robot could have built.
     """
     if not region_mask.any():
         return np.zeros(region_mask.shape, dtype=bool)
     grown = ndimage.binary_dilation(region_mask, structure=_EIGHT, iterations=int(margin_cells))
-    return grown & (occupancy == UNKNOWN)
+    mask = grown & (occupancy == UNKNOWN)
+    if known_occupancy is None:
+        return mask
+    known_occupancy = np.asarray(known_occupancy, dtype=bool)
+    free = (mask & ~known_occupancy) | (occupancy == FREE)
+    faces = known_occupancy & ndimage.binary_dilation(free)  # 4-neighbours
+    return mask & (~known_occupancy | faces)
 
 
 def label_frontiers(

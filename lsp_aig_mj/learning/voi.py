@@ -107,14 +107,20 @@ class KnownGoalCost:
 
 
 def reveal_mask(
-    regions: FrontierRegions, index: int, occupancy: np.ndarray, map_room: np.ndarray | None
+    regions: FrontierRegions,
+    index: int,
+    occupancy: np.ndarray,
+    map_room: np.ndarray | None,
+    known_occupancy: np.ndarray | None = None,
 ) -> np.ndarray:
-    """Cells to reveal for the ``index``-th frontier: its region (+ walls), or all when it
-    holds a cell of ``map_room`` (boolean mask, or ``None`` in worlds without one)."""
+    """Cells to reveal for the ``index``-th frontier: its region (+ the faces of its
+    walls, given ``known_occupancy``; see
+    :func:`~lsp_aig_mj.learning.labels.region_reveal_mask`), or all when it holds a
+    cell of ``map_room`` (boolean mask, or ``None`` in worlds without one)."""
     region = regions.mask(index)
     if map_room is not None and bool((region & map_room).any()):
         return np.ones(occupancy.shape, dtype=bool)
-    return region_reveal_mask(region, occupancy)
+    return region_reveal_mask(region, occupancy, known_occupancy=known_occupancy)
 
 
 @contextmanager
@@ -187,8 +193,9 @@ class VoiLabeller:
 
     ``planner``: the base policy, any object with ``plan(partial_map, robot_xy_m,
     goal_xy_m) -> Plan`` (the same object that drives the robot). Frontiers
-    evaluated per step: P_S label 0, region of at least :data:`MIN_REGION_CELLS`,
-    and among the search's selection (the plan's ``Q`` values) when it has one.
+    evaluated per step: every one with P_S label 0 and a region of at least
+    :data:`MIN_REGION_CELLS` (also those outside the planner's search: a frontier
+    left out of it still changes the step once its region is known).
     ``label_every``: label every k-th replan whose goal is not in known space.
     """
 
@@ -230,16 +237,15 @@ class VoiLabeller:
             None, partial_map, frontiers, robot_xy_m, self.goal_xy_m, self.inflation_m,
             known_grid=self.known_grid,
         )  # fmt: skip
-        searched = {fid for fid, v in plan.frontier_values.items() if "Q" in v}
         base_q = self.cost.step_cost_m(plan.path_xy_m)
         by_region: dict[object, float] = {}  # frontiers into the same region share one plan
         values: dict[int, float] = {}
         for i, lab in enumerate(labels):
             if lab.is_success or lab.region_size_cells < MIN_REGION_CELLS:
                 continue
-            if searched and lab.frontier_id not in searched:
-                continue
-            mask = reveal_mask(regions, i, partial_map.occupancy, self.map_room)
+            mask = reveal_mask(
+                regions, i, partial_map.occupancy, self.map_room, self.world.occupancy
+            )
             key = "all" if mask.all() else lab.region_ids
             if key not in by_region:
                 q = self._revealed_step_cost(partial_map, mask, robot_xy_m)
