@@ -42,3 +42,7 @@ logging:
 render:
   enabled: false
   backend: egl
+datagen:
+  cue_first_prob: 0.5  # half the trials see the colour cue first: data where it matters
+  graph:
+    subgoal_class_radius_cells: 12  # as jint: frontiers carry the nearest seen floor colour
