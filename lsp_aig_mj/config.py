@@ -153,6 +153,10 @@ class DatagenConfig(_Strict):
     )
     max_sim_time_s: float = Field(600.0, gt=0)
     graph: GraphConfig = Field(default_factory=GraphConfig)
+    voi_maps: int | None = Field(
+        None, gt=0, description="V_I data: the first this many training maps (None: all)"
+    )
+    voi_every: int = Field(2, ge=1, description="V_I data: label every k-th replan")
 
 
 class Scenario(_Strict):

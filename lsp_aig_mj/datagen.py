@@ -319,8 +319,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="lsp: P_S, R_S, R_E (mixed known/naive robot); voi: also V_I "
                    "(robot follows the LSP-GNN policy of --model)")  # fmt: skip
     p.add_argument("--model", help="LSP-GNN model file (lsp_gnn.pt), for --labels voi")
-    p.add_argument("--voi-every", type=int, default=1, metavar="K",
-                   help="--labels voi: label every K-th replan (default 1: all)")  # fmt: skip
+    p.add_argument("--voi-every", type=int, metavar="K",
+                   help="--labels voi: label every K-th replan (default: the scenario's "
+                   "datagen.voi_every)")  # fmt: skip
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
@@ -333,6 +334,8 @@ def main(argv: list[str] | None = None) -> int:
         if seeds.start < b and a < seeds.stop:
             raise ConfigError(f"--seeds {args.seeds}: overlaps the evaluation seeds [{a}, {b})")
         out = Path(args.out or f"data/{scenario.name}/{args.labels}")
+        if args.voi_every is None:
+            args.voi_every = scenario.datagen.voi_every
         _check_label_options(args, out, scenario)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

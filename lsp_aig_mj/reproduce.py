@@ -8,11 +8,12 @@ hand; every step resumes, so a killed reproduction picks up where it stopped.
 
 Profiles: ``paper`` uses the paper's counts (REFERENCE: 200 training maps for
 J-Intersection and Ring-Office, 500 for Parallel-Hallway; 100 / 100 / 250
-evaluation maps) and the shipped training configs; ``quick`` uses a handful of
-seeds and a few hundred training steps, so it finishes in minutes (CI runs it
-at its smallest: ``--train-seeds 2 --eval-seeds 1 --steps 20``). Everything goes under
-``OUT/<env>/<profile>/`` (default OUT ``logs/reproduce``); the shipped
-``models/`` are never overwritten.
+evaluation maps), the scenario's V_I recipe (the first ``datagen.voi_maps``
+training maps, every ``datagen.voi_every``-th replan) and the shipped training
+configs; ``quick`` uses a handful of seeds and a few hundred training steps, so
+it finishes in minutes (CI runs it at its smallest: ``--train-seeds 2
+--eval-seeds 1 --steps 20``). Everything goes under ``OUT/<env>/<profile>/``
+(default OUT ``logs/reproduce``); the shipped ``models/`` are never overwritten.
 """
 
 from __future__ import annotations
@@ -44,14 +45,11 @@ class Profile:
     eval_seeds: int | None
     lsp_steps: int | None  # None: the training config's own
     voi_steps: int | None
-    voi_every: int
 
 
 PROFILES = {
-    "quick": Profile(train_seeds=6, eval_seeds=4, lsp_steps=300, voi_steps=200, voi_every=2),
-    "paper": Profile(
-        train_seeds=None, eval_seeds=None, lsp_steps=None, voi_steps=None, voi_every=2
-    ),
+    "quick": Profile(train_seeds=6, eval_seeds=4, lsp_steps=300, voi_steps=200),
+    "paper": Profile(train_seeds=None, eval_seeds=None, lsp_steps=None, voi_steps=None),
 }
 
 
@@ -89,6 +87,8 @@ def reproduce_env(
     root = out_root / env / profile_name
     root.mkdir(parents=True, exist_ok=True)
     train_seeds = _seed_range(scenario.seeds.train, profile.train_seeds)
+    voi_maps = [n for n in (profile.train_seeds, scenario.datagen.voi_maps) if n is not None]
+    voi_seeds = _seed_range(scenario.seeds.train, min(voi_maps) if voi_maps else None)
     eval_seeds = _seed_range(scenario.seeds.eval, profile.eval_seeds)
     lsp_model, voi_model = root / "models" / "lsp_gnn.pt", root / "models" / "voi.pt"
     t0 = time.perf_counter()
@@ -104,7 +104,7 @@ def reproduce_env(
         _step("train lsp", [cfg, "--no-progress"], train.main)
     times["train_lsp_s"] = time.perf_counter() - t0 - sum(times.values())
     _step("datagen voi", [scenario_file, "--labels", "voi", "--model", str(lsp_model),
-                          "--voi-every", str(profile.voi_every), "--seeds", train_seeds,
+                          "--seeds", voi_seeds,
                           "--out", str(root / "data/voi"), *w], datagen.main)  # fmt: skip
     times["datagen_voi_s"] = time.perf_counter() - t0 - sum(times.values())
     cfg = _train_config(env, "voi", root / "data/voi", voi_model, profile.voi_steps,
@@ -121,6 +121,7 @@ def reproduce_env(
         "environment": env,
         "profile": profile_name,
         "train_seeds": train_seeds,
+        "voi_seeds": voi_seeds,
         "eval_seeds": eval_seeds,
         "wall_time_s": round(time.perf_counter() - t0, 1),
         "step_times_s": {k: round(v, 1) for k, v in times.items()},
@@ -151,7 +152,6 @@ def main(argv: list[str] | None = None) -> int:
         eval_seeds=args.eval_seeds or base.eval_seeds,
         lsp_steps=args.steps or base.lsp_steps,
         voi_steps=args.steps or base.voi_steps,
-        voi_every=base.voi_every,
     )
     envs = ENVIRONMENTS if args.env == "all" else (args.env,)
     try:

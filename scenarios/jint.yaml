@@ -49,3 +49,5 @@ datagen:
     # Frontiers lie past the floor colours the lidar sees (8 m): take the nearest seen
     # colour, so a frontier down a branch carries the branch's colour (the cue's match).
     subgoal_class_radius_cells: 12
+  voi_maps: 300  # V_I data on the first 300 training maps
+  voi_every: 2  # as models/jint/voi.pt

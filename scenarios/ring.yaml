@@ -46,3 +46,5 @@ datagen:
   cue_first_prob: 0.5  # half the trials see the colour cue first: data where it matters
   graph:
     subgoal_class_radius_cells: 12  # as jint: frontiers carry the nearest seen floor colour
+  voi_maps: 80  # V_I data on the first 80 training maps
+  voi_every: 5  # one label per 2 m step (replans are 0.4 m apart)

@@ -15,6 +15,7 @@ def test_quick_reproduction_end_to_end(tmp_path) -> None:
     root = tmp_path / "jint" / "quick"
     summary = json.loads((root / "reproduce.json").read_text())
     assert summary["train_seeds"] == "0:2" and summary["eval_seeds"] == "10000:10001"
+    assert summary["voi_seeds"] == "0:2"  # the profile's count caps the scenario's voi_maps
     for name in ("lsp_gnn", "voi"):
         card = json.loads((root / "models" / f"{name}.json").read_text())
         assert card["data"]["graphs_train"] > 0
