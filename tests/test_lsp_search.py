@@ -198,6 +198,15 @@ def test_select_frontiers_by_hand():
     np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 6), np.arange(6))
     np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 1), [3])
     assert select_frontiers(robot, goal, prob, 0).size == 0
+    # LSP-AIG: after the nearest two, the largest positive V_I - R_E (5, then 2; 0 is
+    # not positive), then P_S (0, then 4).
+    info = np.array([0.0, 3.0, 1.0, -1.0, -2.0, 5.0])
+    np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 4, info), [1, 2, 3, 5])
+    np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 5, info), [0, 1, 2, 3, 5])
+    np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 3, info), [1, 3, 5])
+    np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 2, info), [1, 3])
+    zero = np.zeros(6)  # no frontier worth it: the plain rule
+    np.testing.assert_array_equal(select_frontiers(robot, goal, prob, 4, zero), [0, 1, 3, 4])
 
 
 def test_search_timing_ms_runs():

@@ -109,7 +109,6 @@ def test_revealing_the_dead_end_turns_the_first_step() -> None:
     assert np.array_equal(planner.tracker._prev_cells, tracker_before[1])
 
 
-
 def test_a_frontier_left_out_of_the_search_is_still_labelled() -> None:
     """The planner searched only the right frontier (``Q`` only there): the dead end on
     the left still gets its v_I, since knowing it still turns the step."""
@@ -121,6 +120,7 @@ def test_a_frontier_left_out_of_the_search_is_still_labelled() -> None:
     plan.frontier_values = {right.id: {"P_S": 1.0, "Q": 30.0}}
     values = VoiLabeller(world, planner).label_step(pm, at(50), plan)
     assert values == {left.id: pytest.approx(4.0)}
+
 
 def test_v_i_accumulates_along_the_trajectory() -> None:
     """Three labelled replans 2 m apart, each v_I = 4 m: V_I = 12, 8, 4 m."""

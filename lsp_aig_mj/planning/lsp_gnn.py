@@ -146,7 +146,10 @@ class LspGnnPlanner(Planner):
         default = {"P_S": 0.0, "R_S": 0.0, "R_E": 0.0, "V_I": 0.0}
         props = [est.get(f.id, default) for f in cands]
         p = np.array([e["P_S"] for e in props])
-        keep = select_frontiers(d_robot, d_goal, p, self.max_frontiers)
+        info = None  # LSP-AIG: frontiers worth their detour for what they show
+        if self.voi_model is not None:
+            info = np.array([e.get("V_I", 0.0) - e["R_E"] for e in props])
+        keep = select_frontiers(d_robot, d_goal, p, self.max_frontiers, info)
         sel = [cands[i] for i in keep]
         pair = frontier_pairwise_distances_cells(grid, sel) * res
         success = d_goal[keep] + np.array([props[i]["R_S"] for i in keep])

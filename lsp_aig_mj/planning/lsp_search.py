@@ -75,6 +75,10 @@ LSP_MAX_FRONTIERS = 12
 NUM_NEAREST_KEPT = 2
 """:func:`select_frontiers` keeps this many frontiers of smallest robot + goal distance."""
 
+NUM_INFO_KEPT = 2
+""":func:`select_frontiers` (with ``info_value``) keeps this many of largest positive
+``V_I - R_E``: frontiers worth visiting for what they show (LSP-AIG)."""
+
 
 @dataclass(frozen=True, eq=False)
 class SearchResult:
@@ -294,30 +298,39 @@ def q_values(robot_dist, frontier_dist, prob_success, success_cost, explore_cost
     ).q_values
 
 
-def select_frontiers(robot_dist, goal_dist, prob_success, max_frontiers: int) -> np.ndarray:
+def select_frontiers(
+    robot_dist, goal_dist, prob_success, max_frontiers: int, info_value=None
+) -> np.ndarray:
     """Indices (ascending) of the frontiers that enter the search (REFERENCE rule).
 
     Keeps the ``NUM_NEAREST_KEPT`` (2) frontiers with the smallest
-    ``robot_dist + goal_dist``, then fills up to ``max_frontiers`` with the
-    highest ``prob_success``; ties go to the lower index. All frontiers when
-    there are at most ``max_frontiers``. Remove unreachable frontiers first.
+    ``robot_dist + goal_dist``, then (given ``info_value``, LSP-AIG's ``V_I -
+    R_E``) up to ``NUM_INFO_KEPT`` (2) with the largest positive ``info_value``,
+    then fills up to ``max_frontiers`` with the highest ``prob_success``; ties go
+    to the lower index. All frontiers when there are at most ``max_frontiers``.
+    Remove unreachable frontiers first. Without the ``info_value`` rule a map
+    room (P_S 0, far) would never enter the search, whatever its V_I.
     """
     D = np.asarray(robot_dist, dtype=float).reshape(-1)
     Dg = np.asarray(goal_dist, dtype=float).reshape(-1)
     P = np.asarray(prob_success, dtype=float).reshape(-1)
     n = len(D)
-    if Dg.shape != (n,) or P.shape != (n,):
-        raise ValueError("robot_dist, goal_dist and prob_success must have the same length")
+    info = np.zeros(n) if info_value is None else np.asarray(info_value, float).reshape(-1)
+    if Dg.shape != (n,) or P.shape != (n,) or info.shape != (n,):
+        raise ValueError("robot_dist, goal_dist, prob_success and info_value: one length")
     max_frontiers = int(max_frontiers)
     if max_frontiers < 0:
         raise ValueError("max_frontiers must be >= 0")
     if n <= max_frontiers:
         return np.arange(n, dtype=np.int64)
-    nearest = np.argsort(D + Dg, kind="stable")[: min(NUM_NEAREST_KEPT, max_frontiers)]
     chosen = np.zeros(n, dtype=bool)
-    chosen[nearest] = True
+    chosen[np.argsort(D + Dg, kind="stable")[: min(NUM_NEAREST_KEPT, max_frontiers)]] = True
+    if info_value is not None:
+        by_info = [i for i in np.argsort(-info, kind="stable") if info[i] > 0 and not chosen[i]]
+        room = max(0, min(NUM_INFO_KEPT, max_frontiers - int(chosen.sum())))
+        chosen[by_info[:room]] = True
     by_prob = np.argsort(-P, kind="stable")
-    extra = by_prob[~chosen[by_prob]][: max_frontiers - len(nearest)]
+    extra = by_prob[~chosen[by_prob]][: max_frontiers - int(chosen.sum())]
     chosen[extra] = True
     return np.flatnonzero(chosen).astype(np.int64)
 
