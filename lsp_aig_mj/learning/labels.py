@@ -162,9 +162,10 @@ def region_reveal_mask(
     frontier a revealed").
 
     With ``known_occupancy`` (the true map), wall cells are kept only where they
-    touch free space (8-neighbours; free after the reveal or already observed):
-    the faces a lidar would see. Thicker walls stay unknown, as in a map built
-    from scans, so the revealed map looks like one the robot could have built.
+    share a side with free space (free after the reveal or already observed):
+    the faces a lidar would see. Inner corners and thicker walls stay unknown,
+    as in a map built from scans, so the revealed map looks like one the robot
+    could have built (the networks were trained on such maps).
     """
     if not region_mask.any():
         return np.zeros(region_mask.shape, dtype=bool)
