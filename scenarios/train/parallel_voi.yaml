@@ -1,11 +1,12 @@
 # V_I network for LSP-AIG on parallel: python -m lsp_aig_mj.train scenarios/train/parallel_voi.yaml
 # Data (needs the base policy models/parallel/lsp_gnn.pt):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn.pt --seeds <train range> --workers 2
+#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn.pt --seeds 0:90 --voi-every 5 --workers 2
 environment: parallel
 kind: voi
 data: data/parallel/voi
 out: models/parallel/voi.pt
 steps: 4000
+vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
 batch_size: 8
 lr: 0.001
 lr_decay_every: 1500
