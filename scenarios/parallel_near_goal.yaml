@@ -16,6 +16,7 @@ planner:
   name: lsp_gnn  # the main job: the shipped LSP-GNN (lsp_aig once models/parallel/voi.pt ships)
   models:
     lsp: models/parallel/lsp_gnn.pt
+    voi: models/parallel/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
