@@ -13,7 +13,7 @@ seeds:
   train: [0, 500]
   eval: [10000, 10250]
 planner:
-  name: lsp_gnn  # the main job: the shipped LSP-GNN (lsp_aig once models/parallel/voi.pt ships)
+  name: lsp_gnn  # the main job: the shipped LSP-GNN (LSP-AIG is not below Naive here yet; README)
   models:
     lsp: models/parallel/lsp_gnn.pt
     voi: models/parallel/voi.pt
