@@ -183,7 +183,8 @@ def test_parallel_map_room_passages_and_task(worlds) -> None:
         assert m.col1 == top.col0 - 1 or m.col0 == top.col1 + 1
         ends.append("left" if m.col1 == top.col0 - 1 else "right")
         assert not m.contains_cell(w.goal_rc) and not m.contains_cell(w.start_rc)
-        assert w.start_rc[1] <= 50 and w.goal_rc[1] >= 140
+        # The lab's task: start in the map room's hallway, goal in the far outer one.
+        assert top.contains_cell(w.start_rc) and halls[0].contains_cell(w.goal_rc)
         assert w.info["shortest_path_cells"] >= 220
         for lower, upper in zip(halls[:-1], halls[1:], strict=True):
             between = [
@@ -202,13 +203,12 @@ def test_parallel_map_room_passages_and_task(worlds) -> None:
     assert 15 <= ends.count("left") <= 35
 
 
-def test_parallel_start_and_goal_usually_in_different_hallways(worlds) -> None:
-    apart = 0
+def test_parallel_start_and_goal_are_in_the_two_outer_hallways(worlds) -> None:
     for w in worlds["parallel"]:
         mids = [(h.row0 + h.row1) / 2 for h in w.rooms_of("hallway")]
         nearest = [int(np.argmin([abs(rc[0] - m) for m in mids])) for rc in (w.start_rc, w.goal_rc)]
-        apart += nearest[0] != nearest[1]
-    assert apart >= 0.8 * len(SEEDS)
+        top = int(np.argmax(mids))
+        assert nearest[0] == top and nearest[1] == int(np.argmin(mids))
 
 
 # --- Ring-Office -----------------------------------------------------------------------

@@ -17,11 +17,15 @@ means largest y, where pictures (y up) show it:
 - One end room of the top hallway (left or right, 50/50) is the BLUE
   ``map_room``; it never holds the start or the goal. ``info["hallway_rows"]``
   lists each hallway's ``[row0, row1)`` by increasing y; the last is the top one.
-- Start: a free cell at column <= 50, in a hallway (50%) or a room (50%); goal:
-  a free cell at column >= 140, in a hallway (40%) or a room (60%), whose
-  shortest path from the start is >= 220 cells. A goal in the start's own
-  hallway is rarely that far, so the start and goal are in different hallways in
-  most seeds: knowing where the passages are (the map room) can pay.
+- Start: a free hallway cell of the TOP hallway (the map room's); goal: a free
+  hallway cell of the BOTTOM hallway whose shortest path from the start is
+  >= 220 cells. This is the lab's rule: its ``get_start_goal_poses`` draws the
+  start from hallway cells with first grid index <= 50 and the goal from those
+  with first index >= 140, and its hallways are stacked along that index, so
+  the start is always in the outer hallway at one side and the goal in the outer
+  hallway at the other (two passages to find), the map room at an end of the
+  start's hallway. Knowing where the passages are (the map room) can pay; it
+  costs the walk to one end of the start's hallway and back.
 """
 
 from __future__ import annotations
@@ -42,8 +46,8 @@ ROOM_ALONG_CELLS = 28
 ROOM_DEEP_CELLS = 20
 DOOR_CELLS = 6
 SLOTS_PER_ROW = 5
-START_MAX_COL = 50
-GOAL_MIN_COL = 140
+START_MAX_COL = 50  # near_goal mode only
+GOAL_MIN_COL = 140  # near_goal mode only
 MIN_PATH_CELLS = 220
 START_TRIES = 12
 
@@ -104,7 +108,7 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
     if start == "near_goal":
         start_rc, goal_rc = _start_goal_near(canvas, rng, map_room, hallways, inflation_m)
     else:
-        start_rc, goal_rc = _start_goal(canvas, rng, map_room, inflation_m)
+        start_rc, goal_rc = _start_goal(canvas, rng, map_room, hallways, inflation_m)
     world = canvas.world(
         ENV,
         seed,
@@ -180,18 +184,17 @@ def _end_room(canvas, rng, hall: Room, end: str, is_map: bool) -> Room:
     return room
 
 
-def _start_goal(canvas: Canvas, rng, map_room: Room, inflation_m: float):
-    """Pick the start, then a goal at least ``MIN_PATH_CELLS`` away (retrying the start)."""
+def _start_goal(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m: float):
+    """Start in the top hallway, goal in the bottom one ``MIN_PATH_CELLS`` away (retrying the start)."""
     shape = canvas.occupancy.shape
     trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
-    cols = np.arange(shape[1])[None, :]
-    regions = [r for r in canvas.rooms if r.kind != "map_room"]
+    bottom, top = hallways[0], hallways[-1]
     for _ in range(START_TRIES):
-        start = _pick_cell(rng, regions, trav & (cols <= START_MAX_COL), p_hallway=0.5)
+        start = _pick_cell(rng, [top], trav, p_hallway=1.0)
         dist = grid.distance_field_cells(trav, np.array([start]))
-        far = trav & (cols >= GOAL_MIN_COL) & np.isfinite(dist) & (dist >= MIN_PATH_CELLS)
+        far = trav & bottom.mask(shape) & np.isfinite(dist) & (dist >= MIN_PATH_CELLS)
         if far.any():
-            return start, _pick_cell(rng, regions, far, p_hallway=0.4)
+            return start, _pick_cell(rng, [bottom], far, p_hallway=1.0)
     raise WorldGenerationError(f"no goal {MIN_PATH_CELLS} cells from {START_TRIES} starts")
 
 
@@ -245,8 +248,11 @@ def _check_layout(world: World, hallways: list[Room]) -> None:
     at_end = m.col1 == top.col0 - 1 or m.col0 == top.col1 + 1
     if not (at_end and m.row0 < top.row1 and top.row0 < m.row1):
         raise WorldGenerationError("the map room is not at an end of the top hallway")
-    if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
-        raise WorldGenerationError("start or goal column out of its range")
+    if world.info["start_mode"] == "near_goal":
+        if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
+            raise WorldGenerationError("start or goal column out of its range")
+    elif not (top.contains_cell(world.start_rc) and hallways[0].contains_cell(world.goal_rc)):
+        raise WorldGenerationError("the start must be in the top hallway, the goal in the bottom one")
     if world.info["shortest_path_cells"] < MIN_PATH_CELLS:
         raise WorldGenerationError(f"shortest path shorter than {MIN_PATH_CELLS} cells")
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
