@@ -185,7 +185,7 @@ def _end_room(canvas, rng, hall: Room, end: str, is_map: bool) -> Room:
 
 
 def _start_goal(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m: float):
-    """Start in the top hallway, goal in the bottom one ``MIN_PATH_CELLS`` away (retrying the start)."""
+    """Start in the top hallway; goal in the bottom one, ``MIN_PATH_CELLS`` away (retrying)."""
     shape = canvas.occupancy.shape
     trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
     bottom, top = hallways[0], hallways[-1]
@@ -252,7 +252,7 @@ def _check_layout(world: World, hallways: list[Room]) -> None:
         if world.start_rc[1] > START_MAX_COL or world.goal_rc[1] < GOAL_MIN_COL:
             raise WorldGenerationError("start or goal column out of its range")
     elif not (top.contains_cell(world.start_rc) and hallways[0].contains_cell(world.goal_rc)):
-        raise WorldGenerationError("the start must be in the top hallway, the goal in the bottom one")
+        raise WorldGenerationError("start not in the top hallway or goal not in the bottom one")
     if world.info["shortest_path_cells"] < MIN_PATH_CELLS:
         raise WorldGenerationError(f"shortest path shorter than {MIN_PATH_CELLS} cells")
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
