@@ -1,16 +1,17 @@
 # LSP-GNN for parallel: python -m lsp_aig_mj.train scenarios/train/parallel_lsp.yaml
-# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds <train range> --workers 2
+# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:400 --workers 2
 environment: parallel
 kind: lsp
 data: data/parallel/lsp
 out: models/parallel/lsp_gnn.pt
-steps: 4000
+steps: 10000
 batch_size: 8
 lr: 0.001
-lr_decay_every: 1500
+lr_decay_every: 4000
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
-hidden: 32
+hidden: 64
+context: true  # as jint and ring: 0.952 val P_S AUC against 0.929 for width 32 on the same 400 maps
 layers: 4
 heads: 2
