@@ -50,5 +50,5 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 90  # V_I data on the first 90 training maps
+  voi_maps: 60  # V_I data on the first 60 training maps
   voi_every: 5  # one label per 2 m step, as ring

@@ -1,6 +1,6 @@
 # V_I network for LSP-AIG on parallel: python -m lsp_aig_mj.train scenarios/train/parallel_voi.yaml
 # Data (needs the base policy models/parallel/lsp_gnn.pt):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn.pt --seeds 0:90 --voi-every 5 --workers 2
+#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn.pt --seeds 0:60 --voi-every 5 --workers 2
 environment: parallel
 kind: voi
 data: data/parallel/voi
