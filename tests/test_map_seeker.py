@@ -31,7 +31,7 @@ PARALLEL = ROOT / "scenarios" / "parallel.yaml"
 NEAR_GOAL = ROOT / "scenarios" / "parallel_near_goal.yaml"
 JINT = ROOT / "scenarios" / "jint.yaml"
 RES = 0.4
-TRIAL_SEEDS = {3: "left", 4: "right"}  # short trials, one per map-room end
+TRIAL_SEEDS = {12: "left", 14: "right"}  # short trials, one per map-room end
 NEAR_GOAL_SEEDS = (0, 1, 2, 3)
 
 

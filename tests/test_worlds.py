@@ -87,8 +87,12 @@ def test_rooms_are_floor_of_their_class_and_reachable(worlds, env) -> None:
             cells = w.semantic[room.row0 : room.row1, room.col0 : room.col1]
             free = ~w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
             assert (cells[free] == room.semantic).all(), room
-            # Only the Ring-Office's screen walls stand inside a room: one line, not the room.
-            assert free.mean() > 0.85 if room.kind == "dead_end" else free.all(), room
+            # Inside a room stand only the Ring-Office's screen walls (one line) and the
+            # Parallel-Hallway's view blocks (the middle of a red room; see below).
+            if env == "parallel" and room.kind in ("dead_end", "passage"):
+                assert 0.5 < free.mean() < 0.9, room
+            else:
+                assert free.mean() > 0.85 if room.kind == "dead_end" else free.all(), room
             assert reach[room.row0 : room.row1, room.col0 : room.col1].any(), room
 
 
@@ -201,6 +205,35 @@ def test_parallel_map_room_passages_and_task(worlds) -> None:
             doors = 2 if room.kind == "passage" else 1
             assert _free_on_border(w, room) == 6 * doors, room
     assert 15 <= ends.count("left") <= 35
+
+
+def test_parallel_rooms_hide_their_far_side_behind_a_block(worlds) -> None:
+    """The lab's add_blocks: a red room is a 7-cell ring round a solid block, so its
+    doorway does not show the room's far wall; rooms hang below their hallway only."""
+    for w in worlds["parallel"][:4]:
+        halls = sorted(w.rooms_of("hallway"), key=lambda h: h.row0)
+        for room in w.rooms_of("dead_end") + w.rooms_of("passage"):
+            inside = w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
+            core = inside[7:-7, 7:-7]
+            assert core.all() and core.size > 0, room
+            ring = inside.copy()
+            ring[7:-7, 7:-7] = True
+            assert not ring.all() and (~inside).sum() == inside.size - core.size
+            if room.kind == "passage" or room.row1 - room.row0 != 20:
+                continue  # hallway-end rooms open sideways
+            # One doorway cell in the room's hallway wall; the block hides the far half.
+            door = [d for d in w.info["doors"] if _door_of(d, room)][0]
+            origin = (door[0], (door[1] + door[3]) // 2)
+            free = np.argwhere(~w.occupancy[room.row0 : room.row1, room.col0 : room.col1])
+            seen = visible(w.occupancy, origin, free + [room.row0, room.col0], 30.0)
+            assert 0.2 < seen.mean() < 0.8, (room, seen.mean())
+            # Rooms hang below their hallway (y grows with the row): none sits on top of one.
+            assert all(room.row0 != h.row1 + 1 for h in halls)
+
+
+def _door_of(door, room) -> bool:
+    r0, c0, r1, c1 = door
+    return (r0 == room.row0 - 1 or r0 == room.row1) and room.col0 <= c0 and c1 <= room.col1
 
 
 def test_parallel_start_and_goal_are_in_the_two_outer_hallways(worlds) -> None:

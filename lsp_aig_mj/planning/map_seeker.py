@@ -31,9 +31,10 @@ from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.base import Plan, grid_path_cells, path_cost_m, register_planner
 from lsp_aig_mj.planning.distances import make_planning_grid
 from lsp_aig_mj.planning.naive import NaivePlanner
-from lsp_aig_mj.worlds.parallel import ROOM_DEEP_CELLS
 from lsp_aig_mj.worlds.world import World
 
+CANDIDATE_DEPTH_CELLS = 4.0
+"""How far past the end wall a candidate lies: inside the room, clear of its view block."""
 DEFAULT_REACH_RADIUS_M = 1.0
 """A candidate is checked once the robot is this close to it."""
 DEFAULT_CHECK_RADIUS_M = 2.0
@@ -47,12 +48,13 @@ _FLOOR_CLASSES = (HALLWAY, RED, BLUE)
 
 
 def map_room_candidates(world: World) -> list[tuple[float, float]]:
-    """Centres ``(x, y)`` in metres of the end rooms at both ends of the top hallway.
+    """Points ``(x, y)`` in metres inside the end rooms at both ends of the top hallway.
 
     Derived from the layout only: the top hallway is the last of the
-    generator's ``info["hallway_rows"]`` (largest y), and an end room is
-    ``ROOM_DEEP_CELLS`` deep beyond the 1-cell end wall, centred on the
-    hallway's centre row. The map room's actual end is never read, so the list
+    generator's ``info["hallway_rows"]`` (largest y), and an end room lies
+    beyond the 1-cell end wall, centred on the hallway's centre row. The point
+    is ``CANDIDATE_DEPTH_CELLS`` past the wall, on the room's free ring (a red
+    end room's middle is a view block). The map room's actual end is never read, so the list
     is ``[left end, right end]`` whichever end holds it. ``ValueError`` for a
     world that is not a Parallel-Hallway one.
     """
@@ -70,8 +72,8 @@ def map_room_candidates(world: World) -> list[tuple[float, float]]:
     top = tops[0]
     centre_row = (top.row0 + top.row1 - 1) / 2.0
     # End wall at col0 - 1 (left) / col1 (right); the room spans ROOM_DEEP_CELLS beyond it.
-    left_col = top.col0 - 1 - (ROOM_DEEP_CELLS + 1) / 2.0
-    right_col = top.col1 + (ROOM_DEEP_CELLS + 1) / 2.0
+    left_col = top.col0 - 1 - CANDIDATE_DEPTH_CELLS
+    right_col = top.col1 + CANDIDATE_DEPTH_CELLS
     return [
         tuple(float(v) for v in cell_to_xy((centre_row, col), world.resolution_m))
         for col in (left_col, right_col)

@@ -3,17 +3,23 @@
 Grid 200 x 210 cells (rows x cols, 0.4 m), after the lab's generator; "top"
 means largest y, where pictures (y up) show it:
 
-- Three hallways, 11 cells wide, running along x over columns 22-188. From the
-  top: a row of rooms above the top hallway, then between each pair of
-  hallways a band of two back-to-back room rows (one opening onto each
-  hallway) around a solid core of random thickness, then a row of rooms below
-  the bottom hallway. Solid margins above and below take up the spare rows.
+- Three hallways, 11 cells wide, running along x over columns 22-188. As in
+  the lab's generator, every hallway has rooms on one side only, below it:
+  between each pair of hallways a band holding the upper hallway's row of
+  rooms over solid rock of random thickness, then a row of rooms below the
+  bottom hallway. Solid margins above and below take up the spare rows.
 - Rooms are 28 cells along the hallway by 20 deep, five to a row at a random
   offset, each with one 6-cell door at a random place in its hallway wall.
   Every hallway also ends in a room at each end (20 deep along x, 28 across).
 - Exactly one slot per band is a passage: one room spanning the whole band with
   a door onto each hallway. Dead ends and passages are all RED (same width,
   same doors), so only entering tells them apart.
+- Every red room has a solid block in its middle: the cells more than
+  ``BLOCK_MARGIN_CELLS`` (7) from its walls, as the lab's ``add_blocks``
+  ("place blocks to obscure the view inside rooms", a 15 x 15 dilation of the
+  non-room cells). A 20 x 28 room is a 7-cell ring around a 6 x 14 block, so
+  the doorway does not show whether a room has a second door: the robot has to
+  walk round the block to find out.
 - One end room of the top hallway (left or right, 50/50) is the BLUE
   ``map_room``; it never holds the start or the goal. ``info["hallway_rows"]``
   lists each hallway's ``[row0, row1)`` by increasing y; the last is the top one.
@@ -50,6 +56,8 @@ START_MAX_COL = 50  # near_goal mode only
 GOAL_MIN_COL = 140  # near_goal mode only
 MIN_PATH_CELLS = 220
 START_TRIES = 12
+BLOCK_MARGIN_CELLS = 7
+"""Free ring kept inside a room's walls; the rest of a red room is a block (lab: add_blocks)."""
 
 
 START_MODES = ("any", "near_goal")
@@ -91,7 +99,6 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
     rows = hallway_rows(rng)
     c0, c1 = HALLWAY_COLS
     hallways = [canvas.room("hallway", (r, c0, r + HALLWAY_CELLS, c1), HALLWAY) for r in rows]
-    _room_row(canvas, rng, rows[0] - 1, -1)
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
         _band(canvas, rng, upper, lower)
     _room_row(canvas, rng, rows[-1] + HALLWAY_CELLS, +1)
@@ -102,6 +109,7 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
             is_map = i == 0 and end == map_end
             room = _end_room(canvas, rng, hall, end, is_map)
             map_room = room if is_map else map_room
+    _add_blocks(canvas)
 
     flip = canvas.flip_rows()
     map_room, hallways = flip(map_room), [flip(h) for h in hallways][::-1]
@@ -155,16 +163,25 @@ def _room_row(canvas, rng, wall_row: int, direction: int, slots=None, skip=()) -
 
 
 def _band(canvas: Canvas, rng: np.random.Generator, upper: Room, lower: Room) -> None:
-    """Two back-to-back room rows between two hallways; one slot is a through passage."""
+    """The upper hallway's rooms over the band between two hallways; one is a through passage."""
     slots = _slot_cols(rng)
     passage = int(rng.integers(0, SLOTS_PER_ROW))
     _room_row(canvas, rng, upper.row1, +1, slots, skip=(passage,))
-    _room_row(canvas, rng, lower.row0 - 1, -1, slots, skip=(passage,))
     cols = slots[passage]
     canvas.room("passage", (upper.row1 + 1, cols[0], lower.row0 - 1, cols[1]), RED)
     for wall_row in (upper.row1, lower.row0 - 1):
         d0, d1 = _door_cols(rng, cols)
         canvas.door((wall_row, d0, wall_row + 1, d1), RED)
+
+
+def _add_blocks(canvas: Canvas) -> None:
+    """Fill the middle of every red room (dead end or passage) with wall."""
+    m = BLOCK_MARGIN_CELLS
+    for room in canvas.rooms:
+        if room.kind in ("dead_end", "passage"):
+            r0, c0, r1, c1 = room.row0 + m, room.col0 + m, room.row1 - m, room.col1 - m
+            if r0 < r1 and c0 < c1:
+                canvas.wall((r0, c0, r1, c1))
 
 
 def _end_room(canvas, rng, hall: Room, end: str, is_map: bool) -> Room:
