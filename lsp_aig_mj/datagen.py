@@ -241,13 +241,19 @@ def run_datagen(
             signal.signal(signal.SIGTERM, previous)
     bar.close()
     wall_s = time.perf_counter() - t0
-    done = sorted(s for s in finished_seeds(out_root) if s in seeds)
+    # The manifest describes the whole folder (what train reads), not this run's range:
+    # a dataset grown in several runs (0:150, then 150:400) reads as seeds [0, 400].
+    done = sorted(finished_seeds(out_root))
     counts = {s: len(read_seed(seed_file(out_root, s))) for s in done}
+    earlier = _previous_commands(out_root)
     manifest = {
         "scenario": scenario.name,
         "environment": scenario.environment.name,
         "command": command,
-        "seeds": [seeds.start, seeds.stop],
+        "commands": earlier + ([command] if command not in earlier else []),
+        # first and last + 1 of the finished seeds (finished_seeds says how many there are)
+        "seeds": [done[0], done[-1] + 1] if done else [seeds.start, seeds.stop],
+        "seeds_this_run": [seeds.start, seeds.stop],
         "finished_seeds": len(done),
         "graphs": int(sum(counts.values())),
         "labels": labels,
@@ -269,6 +275,21 @@ def run_datagen(
         manifest["step_m"] = STEP_M
     write_manifest(out_root, manifest)
     return manifest
+
+
+def _previous_commands(out_root: Path) -> list[str]:
+    """The datagen commands that built ``out_root`` so far (from its manifest, if any)."""
+    from lsp_aig_mj.learning.dataset import MANIFEST, read_manifest
+
+    if not (out_root / MANIFEST).is_file():
+        return []
+    try:
+        before = read_manifest(out_root)
+    except ValueError:
+        return []
+    if before.get("commands"):
+        return list(before["commands"])
+    return [before["command"]] if before.get("command") else []
 
 
 def _check_label_options(args: argparse.Namespace, out: Path, scenario: Scenario) -> None:

@@ -123,6 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         "data": {
             "path": cfg.data,
             "datagen_command": manifest.get("command"),
+            "datagen_commands": manifest.get("commands", [manifest.get("command")]),
             "trial_seeds": manifest.get("seeds"),
             "graphs_train": len(train),
             "graphs_val": len(val),

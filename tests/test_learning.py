@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -346,3 +347,14 @@ def test_bench_cue_reports_branch_probabilities(model_file, capsys) -> None:
     assert bench_main(["cue", "--scenario", parallel, "--model", str(model_file)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "environment.name" in err[0]
+
+
+def test_manifest_covers_a_dataset_grown_in_two_runs(dataset, tmp_path) -> None:
+    grown = tmp_path / "jint"
+    shutil.copytree(dataset, grown)
+    seed_file(grown, 1).unlink()  # as if the first run had been 0:1
+    assert datagen.main([str(JINT), "--seeds", "1:2", "--out", str(grown), "--no-progress"]) == 0
+    manifest, first = read_manifest(grown), read_manifest(dataset)
+    assert manifest["seeds"] == [0, 2] and manifest["seeds_this_run"] == [1, 2]
+    assert manifest["finished_seeds"] == 2 and manifest["graphs"] == len(load_samples(grown))
+    assert len(manifest["commands"]) == 2 and manifest["commands"][0] == first["command"]
