@@ -1,5 +1,5 @@
 # LSP-GNN for parallel: python -m lsp_aig_mj.train scenarios/train/parallel_lsp.yaml
-# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:400 --workers 2
+# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
 environment: parallel
 kind: lsp
 data: data/parallel/lsp
