@@ -13,7 +13,7 @@ seeds:
   train: [0, 500]
   eval: [10000, 10250]
 planner:
-  name: lsp_gnn  # the main job: the shipped LSP-GNN (LSP-AIG is not below Naive here yet; README)
+  name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
   models:
     lsp: models/parallel/lsp_gnn.pt
     voi: models/parallel/voi.pt
@@ -38,6 +38,10 @@ planning:
   inflation_m: 0.75
   min_frontier_size_m: 0.8
   max_frontiers: 8
+  # Keep the last frontier until another's expected cost Q is 10 m better: the
+  # network's Q of the two hallway directions swings by tens of metres between
+  # replans, and with no margin the robot walked back and forth (README, Results).
+  switch_margin_m: 10
 controller:
   desired_speed_mps: 0.8
   goal_tolerance_m: 0.6
