@@ -165,9 +165,10 @@ def _voi_samples(
     from lsp_aig_mj.trial import TrialSpec, run_trial
 
     p = sc.planning
-    planner = LspGnnPlanner(
+    planner = LspGnnPlanner(  # the base policy as the scenario deploys it (same margin too)
         model_path, max_frontiers=p.max_frontiers, resolution_m=world.resolution_m,
         inflation_m=p.inflation_m, min_frontier_size_m=p.min_frontier_size_m,
+        switch_margin_m=p.switch_margin_m,
     )  # fmt: skip
     labeller = VoiLabeller(world, planner, p.inflation_m, voi_every)
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic",
