@@ -352,9 +352,12 @@ def test_bench_cue_reports_branch_probabilities(model_file, capsys) -> None:
 def test_manifest_covers_a_dataset_grown_in_two_runs(dataset, tmp_path) -> None:
     grown = tmp_path / "jint"
     shutil.copytree(dataset, grown)
-    seed_file(grown, 1).unlink()  # as if the first run had been 0:1
+    for seed in finished_seeds(grown) - {0}:  # as if the first run had been 0:1
+        seed_file(grown, seed).unlink()
+    before = read_manifest(grown)["commands"]
     assert datagen.main([str(JINT), "--seeds", "1:2", "--out", str(grown), "--no-progress"]) == 0
-    manifest, first = read_manifest(grown), read_manifest(dataset)
+    manifest = read_manifest(grown)
     assert manifest["seeds"] == [0, 2] and manifest["seeds_this_run"] == [1, 2]
     assert manifest["finished_seeds"] == 2 and manifest["graphs"] == len(load_samples(grown))
-    assert len(manifest["commands"]) == 2 and manifest["commands"][0] == first["command"]
+    assert manifest["commands"][: len(before)] == before and "--seeds 1:2" in manifest["command"]
+    assert manifest["commands"][-1] == manifest["command"]
