@@ -71,7 +71,7 @@ def map_room_candidates(world: World) -> list[tuple[float, float]]:
         raise ValueError(f"map_seeker: no single hallway with the top hallway's rows {top_rows}")
     top = tops[0]
     centre_row = (top.row0 + top.row1 - 1) / 2.0
-    # End wall at col0 - 1 (left) / col1 (right); the room spans ROOM_DEEP_CELLS beyond it.
+    # End wall at col0 - 1 (left) / col1 (right); the end room lies beyond it.
     left_col = top.col0 - 1 - CANDIDATE_DEPTH_CELLS
     right_col = top.col1 + CANDIDATE_DEPTH_CELLS
     return [
