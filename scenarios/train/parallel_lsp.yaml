@@ -12,6 +12,6 @@ lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
 hidden: 64
-context: true  # as jint and ring: 0.952 val P_S AUC against 0.929 for width 32 on the same 400 maps
+context: true  # as jint and ring (on the pre-block world: val P_S AUC 0.952 against 0.929 for width 32, same 400 maps)
 layers: 4
 heads: 2
