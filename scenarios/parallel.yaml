@@ -48,5 +48,5 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 60  # V_I data on the first 60 training maps
+  voi_maps: 200  # V_I data on the first 200 training maps (on 60 the net was no better than the mean)
   voi_every: 5  # one label per 2 m step, as ring
