@@ -54,9 +54,5 @@ render:
   enabled: false
   backend: egl
 datagen:
-  graph:
-    # As jint and ring: a frontier into a room carries the room's seen floor colour
-    # (on 0 the base net gave dead-end rooms P_S 0.64-0.92; README, Results).
-    subgoal_class_radius_cells: 12
   voi_maps: 200  # V_I data on the first 200 training maps (on 60 the net was no better than the mean)
   voi_every: 5  # one label per 2 m step, as ring
