@@ -117,22 +117,39 @@ def generate_seed(
     return len(samples)
 
 
+def mixed_planner(sc: Scenario, world, seed: int):
+    """The datagen robot's planner for trial ``seed`` (its random draws fixed by the seed).
+
+    A share ``cue_first_prob`` of the trials visits the colour cue first; a share
+    ``naive_trial_prob`` is driven by the naive planner alone, which walks a dead end
+    (the Ring-Office's cut half) to its end and back: states the switching robot, turned
+    back by the known planner within seconds, never reaches.
+    """
+    from lsp_aig_mj.planning.mixed import MixedPlanner
+
+    d = sc.datagen
+    rng = np.random.default_rng([seed, 7])
+    detour = None
+    if world.cue_region is not None and rng.random() < d.cue_first_prob:
+        detour = world.cell_centre_xy(world.cue_region.centre_rc)
+    naive_only = d.naive_trial_prob > 0 and rng.random() < d.naive_trial_prob
+    planner = MixedPlanner(
+        world.occupancy, rng, 0.0 if naive_only else d.switch_prob, detour,
+        resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
+        min_frontier_size_m=sc.planning.min_frontier_size_m,
+    )  # fmt: skip
+    if naive_only:
+        planner.use_known = False
+    return planner
+
+
 def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
     """LSP labels along a trial of the known/naive mixed planner."""
     from lsp_aig_mj.learning.graph import build_graph
     from lsp_aig_mj.learning.labels import label_frontiers
-    from lsp_aig_mj.planning.mixed import MixedPlanner
     from lsp_aig_mj.trial import TrialSpec, run_trial
 
-    rng = np.random.default_rng([seed, 7])
-    detour = None
-    if world.cue_region is not None and rng.random() < sc.datagen.cue_first_prob:
-        detour = world.cell_centre_xy(world.cue_region.centre_rc)
-    planner = MixedPlanner(
-        world.occupancy, rng, sc.datagen.switch_prob, detour,
-        resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
-        min_frontier_size_m=sc.planning.min_frontier_size_m,
-    )  # fmt: skip
+    planner = mixed_planner(sc, world, seed)
     goal = np.asarray(world.goal_xy_m)
     known_grid = planner.known.known_grid  # the inflated known map, built once per world
     samples: list[dict] = []

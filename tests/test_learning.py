@@ -361,3 +361,39 @@ def test_manifest_covers_a_dataset_grown_in_two_runs(dataset, tmp_path) -> None:
     assert manifest["finished_seeds"] == 2 and manifest["graphs"] == len(load_samples(grown))
     assert manifest["commands"][: len(before)] == before and "--seeds 1:2" in manifest["command"]
     assert manifest["commands"][-1] == manifest["command"]
+
+
+def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
+    """``naive_trial_prob: 1``: the naive planner alone drives, so on a Ring-Office map whose
+    naive robot takes the cut half it stands at the cut, metres from the goal and ~60 m
+    or more from it by the known map; the switching robot of the default (the known
+    planner turns it back within seconds) never gets there."""
+    from lsp_aig_mj.config import load_scenario
+    from lsp_aig_mj.learning.voi import KnownGoalCost
+    from lsp_aig_mj.trial import TrialSpec, run_trial
+    from lsp_aig_mj.worlds import generate
+
+    world = generate("ring", 1)
+    goal = np.asarray(world.goal_xy_m)
+    cost = KnownGoalCost(world.occupancy, goal, world.resolution_m)
+
+    def at_the_cut(naive_trial_prob: float) -> tuple[bool, dict]:
+        sc = datagen.datagen_scenario(load_scenario(
+            ROOT / "scenarios" / "ring.yaml", [f"datagen.naive_trial_prob={naive_trial_prob}"]
+        ))  # fmt: skip
+        planner = datagen.mixed_planner(sc, world, 1)
+        near: list[float] = []
+
+        def on_replan(t, pmap, pose, plan, _planner) -> None:
+            if np.hypot(*(pose.xy - goal)) < 12.0 and cost.goal_distance_m(pose.xy) > 60.0:
+                near.append(t)
+
+        spec = TrialSpec(sc, "datagen", 1, tmp_path / str(naive_trial_prob), mode="kinematic",
+                         on_replan=on_replan, planner_obj=planner)  # fmt: skip
+        summary = run_trial(spec)
+        return bool(near), summary
+
+    switching, summary = at_the_cut(0.0)
+    assert summary["success"] and not switching
+    naive, summary = at_the_cut(1.0)
+    assert summary["success"] and naive
