@@ -152,7 +152,9 @@ class DatagenConfig(_Strict):
         0.0, ge=0, le=1, description="per trial: visit the colour cue first (worlds with one)"
     )
     naive_trial_prob: float = Field(
-        0.0, ge=0, le=1,
+        0.0,
+        ge=0,
+        le=1,
         description="per trial: the naive planner alone drives (dead ends walked to their end)",
     )
     max_sim_time_s: float = Field(600.0, gt=0)
