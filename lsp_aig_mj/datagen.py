@@ -28,11 +28,16 @@ import signal
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from lsp_aig_mj.cli import OneLineParser
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from lsp_aig_mj.planning.mixed import MixedPlanner
+    from lsp_aig_mj.worlds import World
 
 
 def parse_seed_range(text: str) -> range:
@@ -117,7 +122,7 @@ def generate_seed(
     return len(samples)
 
 
-def mixed_planner(sc: Scenario, world, seed: int):
+def mixed_planner(sc: Scenario, world: World, seed: int) -> MixedPlanner:
     """The datagen robot's planner for trial ``seed`` (its random draws fixed by the seed).
 
     A share ``cue_first_prob`` of the trials visits the colour cue first; a share
