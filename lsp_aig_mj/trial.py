@@ -291,7 +291,8 @@ def run_trial(spec: TrialSpec) -> dict:
             "replan_ms_p50": _percentile(replan_ms, 50),
             "replan_ms_p95": _percentile(replan_ms, 95),
             "collisions": sim.wall_contacts,
-            "map_revealed": map_revealed,
+            # None where the world has no map room (not applicable, not "no")
+            "map_revealed": map_revealed if world.map_room is not None else None,
             **milestones.summary(),
             "recoveries": supervisor.recoveries,
             "shortest_path_m": world.info.get("shortest_path_m"),

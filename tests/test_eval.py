@@ -311,3 +311,28 @@ def test_report_falls_back_to_lsp_gnn_then_to_no_comparison(tmp_path):
     assert rep.reference is None and rep.improvements == []
     assert "against each baseline" not in (tmp_path / "b" / "table.md").read_text()
     assert not list((tmp_path / "b").glob("*.png"))
+
+
+def test_report_tables_the_papers_yes_no_checks_only_where_they_apply(tmp_path):
+    def row(planner, seed, cost, **flags):
+        return {"planner": planner, "seed": seed, "success": True, "cost_m": cost, **flags}
+
+    parallel = [row("lsp_aig", s, 10.0 + s, map_revealed=s < 1) for s in range(4)]
+    parallel += [row("map_seeker", s, 12.0, map_revealed=True) for s in range(4)]
+    rep = report.write_report(parallel, tmp_path / "p")
+    assert rep.stats["lsp_aig"].behaviours == {"map_revealed": (1, 4)}
+    table = (tmp_path / "p" / "table.md").read_text()
+    assert "| entered the map room |" in table and "cue before" not in table
+    assert table.count(" 1/4 |") == 1 and table.count(" 4/4 |") == 1
+    # J-Intersection: no map room (empty), a cue checked on 3 of the 4 trials
+    jint = [row("lsp_aig", s, 10.0, map_revealed=None,
+                cue_before_branch=[True, True, False, None][s]) for s in range(4)]  # fmt: skip
+    rep = report.write_report(jint, tmp_path / "j")
+    assert rep.stats["lsp_aig"].behaviours == {"cue_before_branch": (2, 3)}
+    table = (tmp_path / "j" / "table.md").read_text()
+    assert "| cue before a branch |" in table and "map room" not in table
+    assert "| 2/3 |" in table
+    # results.csv keeps the yes/no fields a trial summary reports
+    rows = report.result_rows([{"planner": "lsp_aig", "seed": 0, "cost_m": 1.0,
+                                "success": True, "cue_before_branch": False}])  # fmt: skip
+    assert rows[0]["cue_before_branch"] is False and "success" in rows[0]

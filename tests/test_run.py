@@ -45,7 +45,7 @@ REQUIRED_KEYS = {
     "wall_time_s": float,
     "replans": int,
     "collisions": int,
-    "map_revealed": bool,
+    "map_revealed": (bool, type(None)),
     "models": dict,
     "mcap": str,
 }
@@ -284,7 +284,7 @@ def test_trial_layout_and_summary_fields(naive_jint, jint_log):
         assert s["models"] == {}  # naive uses no model files
         assert 0 < s["sim_time_s"] <= 600 and s["wall_time_s"] > 0
         assert s["replans"] >= 1 and s["collisions"] >= 0
-        assert s["map_revealed"] is False  # jint has no map room
+        assert s["map_revealed"] is None  # jint has no map room: not applicable
         assert all(math.isfinite(s[k]) for k in ("cost_m", "cost_cells", "sim_time_s"))
     s0 = naive_jint.summary("jint", "naive", 0)
     resolution_m = jint_log.messages["/map"][-1].cell_size.x

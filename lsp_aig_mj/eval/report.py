@@ -18,7 +18,7 @@ import json
 import math
 import os
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,14 @@ BASE_COLUMNS = (
     "collisions",
     "map_revealed",
 )
+BEHAVIOURS = {
+    "map_revealed": "entered the map room",
+    "cue_before_branch": "cue before a branch",
+}
+"""Yes/no trial fields tabled as the share of a planner's trials where they hold
+(the paper's checks: Parallel-Hallway map room, J-Intersection / Ring-Office cue).
+A field is tabled when the trials give it a value; worlds without a map room or
+a cue leave it empty."""
 FALLBACK_REFERENCE = "lsp_gnn"
 NOT_A_BASELINE = ("known",)
 N_RESAMPLES = 2000
@@ -54,6 +62,8 @@ class PlannerStats:
     ci_cost_m: tuple[float, float]
     mean_cost_cells: float
     ci_cost_cells: tuple[float, float]
+    behaviours: dict[str, tuple[int, int]] = field(default_factory=dict)
+    """Per :data:`BEHAVIOURS` field with values: (trials where it holds, trials with a value)."""
 
 
 @dataclass
@@ -100,11 +110,11 @@ def _bool(value: object) -> bool:
 
 
 def result_rows(summaries: Iterable[dict]) -> list[dict]:
-    """One ``results.csv`` row per summary: the base columns, extra numeric fields, ``error``."""
+    """One ``results.csv`` row per summary: the base columns, extra numeric and yes/no
+    fields (e.g. ``cue_before_branch``), ``error``."""
     summaries = list(summaries)
-    numeric = {k for s in summaries for k, v in s.items()
-               if isinstance(v, int | float) and not isinstance(v, bool)}  # fmt: skip
-    extra = sorted(numeric - set(BASE_COLUMNS))
+    scalar = {k for s in summaries for k, v in s.items() if isinstance(v, int | float)}
+    extra = sorted(scalar - set(BASE_COLUMNS))
     return [{k: s.get(k) for k in (*BASE_COLUMNS, *extra, "error")} for s in summaries]
 
 
@@ -145,6 +155,16 @@ def _mean_ci(values: np.ndarray) -> tuple[float, tuple[float, float]]:
     return (float(values.mean()) if len(values) else math.nan), bootstrap_ci(values)
 
 
+def _behaviours(rows: list[dict]) -> dict[str, tuple[int, int]]:
+    """(holds, has a value) per :data:`BEHAVIOURS` field that some row gives a value."""
+    out = {}
+    for key in BEHAVIOURS:
+        values = [r.get(key) for r in rows if r.get(key) not in (None, "")]
+        if values:
+            out[key] = (sum(_bool(v) for v in values), len(values))
+    return out
+
+
 def planner_stats(rows: list[dict]) -> dict[str, PlannerStats]:
     stats = {}
     for planner in dict.fromkeys(r["planner"] for r in rows):
@@ -154,7 +174,8 @@ def planner_stats(rows: list[dict]) -> dict[str, PlannerStats]:
         ok = np.isfinite(cost)
         success = float(np.mean([_bool(r.get("success")) for r in mine]))
         stats[planner] = PlannerStats(planner, len(mine), int(ok.sum()), success,
-                                      *_mean_ci(cost[ok]), *_mean_ci(cells[ok]))  # fmt: skip
+                                      *_mean_ci(cost[ok]), *_mean_ci(cells[ok]),
+                                      _behaviours(mine))  # fmt: skip
     return stats
 
 
@@ -211,20 +232,27 @@ def _ci(ci: tuple[float, float], digits: int = 2) -> str:
     return "-" if not math.isfinite(ci[0]) else f"[{ci[0]:.{digits}f}, {ci[1]:.{digits}f}]"
 
 
+def _share(counts: tuple[int, int] | None) -> str:
+    return "-" if not counts else f"{counts[0]}/{counts[1]}"
+
+
 def render_table(
     stats: dict[str, PlannerStats], improvements: list[Improvement], reference: str | None
 ) -> str:
+    shown = [k for k in BEHAVIOURS if any(k in s.behaviours for s in stats.values())]
     lines = [
         "# Evaluation results",
         "",
         "| planner | n | success | mean cost (m) | 95% CI (m) "
-        f"| mean cost ({RESOLUTION_M:g} m cells) | 95% CI (cells) |",
-        "| --- | ---: | ---: | ---: | --- | ---: | --- |",
+        f"| mean cost ({RESOLUTION_M:g} m cells) | 95% CI (cells) |"
+        + "".join(f" {BEHAVIOURS[k]} |" for k in shown),
+        "| --- | ---: | ---: | ---: | --- | ---: | --- |" + " ---: |" * len(shown),
     ]
     for s in stats.values():
         lines.append(
             f"| {s.planner} | {s.n} | {100 * s.success_rate:.0f}% | {_f(s.mean_cost_m)} "
             f"| {_ci(s.ci_cost_m)} | {_f(s.mean_cost_cells, 1)} | {_ci(s.ci_cost_cells, 1)} |"
+            + "".join(f" {_share(s.behaviours.get(k))} |" for k in shown)
         )
     lines += [
         "",
