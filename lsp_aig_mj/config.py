@@ -138,6 +138,9 @@ class GraphConfig(_Strict):
     subgoal_class_radius_cells: int = Field(
         0, ge=0, le=30, description="> 0: nodes take the nearest seen floor class within this"
     )
+    goal_offset_features: bool = Field(
+        False, description="add each node's (dx, dy) from the goal, 10 m units (not in the paper)"
+    )
 
 
 class DatagenConfig(_Strict):

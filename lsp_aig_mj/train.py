@@ -106,8 +106,9 @@ def main(argv: list[str] | None = None) -> int:
     train = [to_data(g) for s, g in samples if s not in val_seeds]
     val = [to_data(g) for s, g in samples if s in val_seeds]
     arch = Architecture(
-        kind=cfg.kind, hidden=cfg.hidden, layers=cfg.layers, heads=cfg.heads, context=cfg.context
-    )
+        kind=cfg.kind, hidden=cfg.hidden, layers=cfg.layers, heads=cfg.heads, context=cfg.context,
+        in_features=int(samples[0][1]["x"].shape[1]),
+    )  # fmt: skip
     settings = TrainSettings(
         steps=cfg.steps, batch_size=cfg.batch_size, lr=cfg.lr, lr_decay_every=cfg.lr_decay_every,
         lr_decay=cfg.lr_decay, val_fraction=cfg.val_fraction, seed=cfg.seed,

@@ -14,6 +14,7 @@ from lsp_aig_mj.learning.graph import (
     FEATURE_NEIGHBOURS,
     build_graph,
     node_targets,
+    num_node_features,
     to_pyg,
 )
 from lsp_aig_mj.learning.labels import FrontierLabels
@@ -157,6 +158,26 @@ def test_subgoal_class_radius_takes_the_nearest_seen_colour():
     assert subgoal_class(subgoal_class_radius_cells=9) == [0, 0, 1, 0]
     pm.semantic[3, 10:12] = -1
     assert subgoal_class(subgoal_class_radius_cells=11) == [0, 1, 0, 0]
+
+
+def test_goal_offset_features_by_hand():
+    """Corridor along row 3, goal at (3,28) (cell centres, 0.4 m cells): the vertex at
+    col 1 is 27 cells = 10.8 m west of the goal, -1.08 in 10 m units; rows agree (dy 0)."""
+    pm = corridor_map()
+    fs = FrontierTracker().update(detect_frontiers(pm.occupancy, RES))
+    goal = cell_to_xy((3, 28), RES)
+    plain = build_graph(pm, fs, goal, node_spacing_cells=6, inflation_m=0.0)
+    g = build_graph(pm, fs, goal, node_spacing_cells=6, inflation_m=0.0, goal_offset_features=True)
+    assert g.x.shape == (6, num_node_features(True)) == (6, 9)
+    np.testing.assert_array_equal(g.x[:, :7], plain.x)  # the paper's features unchanged
+    np.testing.assert_array_equal(g.edge_attr, plain.edge_attr)
+    dx_m = (g.node_xy_m[:, 0] - goal[0]) / 10.0
+    np.testing.assert_allclose(g.x[:, 7], dx_m, atol=1e-6)
+    assert g.x[node_at(g, (3, 1)), 7] == pytest.approx(-27 * RES / 10.0)
+    assert g.x[g.subgoal_node[fs[0].id], 7] == pytest.approx(-8 * RES / 10.0)
+    assert g.x[g.goal_node, 7:].tolist() == [0.0, 0.0]
+    # Rows map to y: every node here sits on the goal's row.
+    np.testing.assert_allclose(g.x[:, 8], 0.0, atol=1e-6)
 
 
 def test_graph_params_fill_defaults_and_refuse_unknown_keys():

@@ -83,6 +83,38 @@ def test_lsp_aig_refuses_a_voi_model_built_on_other_graphs(model_file, tmp_path)
         LspAigPlanner(str(model_file), str(voi))
 
 
+def test_goal_offset_graphs_travel_from_datagen_to_the_planner(tmp_path) -> None:
+    """``datagen.graph.goal_offset_features`` widens the node features to 9; train sizes
+    the network from the data, and the planner builds 9-wide graphs from the card."""
+    from lsp_aig_mj.planning import make_planner
+
+    data = tmp_path / "data"
+    args = [str(JINT), "--seeds", "0:1", "--out", str(data), "--no-progress"]
+    assert datagen.main([*args, "--set", "datagen.graph.goal_offset_features=true"]) == 0
+    samples = load_samples(data)
+    assert samples and all(s["x"].shape[1] == 9 for _, s in samples)
+    cfg, model = tmp_path / "train.yaml", tmp_path / "m" / "lsp_gnn.pt"
+    cfg.write_text(f"environment: jint\nkind: lsp\ndata: {data}\nout: {model}\nsteps: 5\n")
+    assert train.main([str(cfg), "--no-progress"]) == 0
+    _, card = load_model(model)
+    assert card["architecture"]["in_features"] == 9
+    assert card["graph"]["goal_offset_features"] is True
+    planner = make_planner("lsp_gnn", model_path=str(model))
+    assert planner.graph_params["goal_offset_features"] is True
+    from lsp_aig_mj.mapping import PartialMap
+
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 5:40] = 0
+    planner.reset()
+    plan = planner.plan(pmap, np.array([8.0, 6.0]), np.array([20.0, 6.0]))
+    assert plan.ok and planner.estimates
+    # A card whose graph and network width disagree is refused by name.
+    card["graph"]["goal_offset_features"] = False
+    model.with_suffix(".json").write_text(json.dumps(card))
+    with pytest.raises(ModelFileError, match="in_features is 9"):
+        make_planner("lsp_gnn", model_path=str(model))
+
+
 def test_datagen_killed_takes_its_workers_with_it(tmp_path) -> None:
     """SIGTERM to a pooled datagen ends its spawned workers too (none left computing)."""
     import os
@@ -166,13 +198,15 @@ def test_train_writes_model_and_card(model_file, dataset) -> None:
     assert 0 <= val["ps_accuracy"] <= 1 and val["rs_mae_m"] is not None
     assert val["choice_graphs"] >= 0
     # The graph recipe travels scenario -> manifest -> card (the planner builds the same).
-    assert card["graph"] == read_manifest(dataset)["graph"] == {"subgoal_class_radius_cells": 12}
+    assert card["graph"] == read_manifest(dataset)["graph"]
+    assert card["graph"] == {"subgoal_class_radius_cells": 12, "goal_offset_features": False}
     assert card["architecture"] == {
         "kind": "lsp",
         "hidden": 32,
         "layers": 4,
         "heads": 2,
         "context": False,
+        "in_features": 7,
     }
 
 

@@ -6,7 +6,7 @@ finished trial: a list of samples, each a dict of tensors
 =============  ===========  ================================================
 key            shape        meaning
 =============  ===========  ================================================
-x              (N, 7)       node features (see :mod:`lsp_aig_mj.learning.graph`)
+x              (N, 7 or 9)  node features (see :mod:`lsp_aig_mj.learning.graph`)
 edge_index     (2, E)       undirected edges, both directions
 edge_attr      (E, 1)       edge length (m)
 subgoal_mask   (N,)         True on subgoal (frontier) nodes: the labelled ones

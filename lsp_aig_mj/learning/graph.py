@@ -32,6 +32,16 @@ class of the *nearest* observed free cell with a known class within that radius
 range, short of most frontiers, and a frontier deep in a coloured branch should
 carry the branch's colour. The goal node's class is all zeros.
 
+With ``goal_offset_features`` two more features follow: the node's offset from
+the goal, ``(x - x_goal, y - y_goal)`` in units of 10 m (the goal node's is 0).
+The paper's features carry no geometry beyond edge lengths, so a network cannot
+tell a room off the outer hallway (always a dead end in Parallel-Hallway) from
+the same-looking room across the hallway, which may be a passage towards the
+goal; the signed offset says on which side of the goal's row a node lies. The
+worlds share one orientation (hallways along x), so the offset's sign means
+the same in every map of an environment. A deviation from the paper, off by
+default.
+
 How a model's graphs are built is part of the model: datagen records these
 parameters in its manifest, ``train`` copies them into the card (``graph``) and
 the planners build their graphs with them (:data:`GRAPH_PARAMS`).
@@ -74,6 +84,7 @@ GRAPH_PARAMS = {
     "node_spacing_cells": DEFAULT_NODE_SPACING_CELLS,
     "class_radius_cells": DEFAULT_CLASS_RADIUS_CELLS,
     "subgoal_class_radius_cells": 0,
+    "goal_offset_features": False,
 }
 """The keyword parameters of :func:`build_graph` a dataset and its models share (defaults)."""
 
@@ -87,9 +98,18 @@ def graph_params(recorded: dict) -> dict:
 
 
 NUM_NODE_FEATURES = NUM_CLASSES + 3
+"""Node features of the paper's graph (``goal_offset_features`` adds 2, see below)."""
 FEATURE_NEIGHBOURS = NUM_CLASSES
 FEATURE_IS_SUBGOAL = NUM_CLASSES + 1
 FEATURE_IS_GOAL = NUM_CLASSES + 2
+FEATURE_GOAL_OFFSET = slice(NUM_CLASSES + 3, NUM_CLASSES + 5)
+GOAL_OFFSET_SCALE_M = 10.0
+
+
+def num_node_features(goal_offset_features: bool = False) -> int:
+    """Width of a node-feature row for these graph parameters."""
+    return NUM_NODE_FEATURES + (2 if goal_offset_features else 0)
+
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 _EIGHT = np.ones((3, 3), dtype=bool)
@@ -144,6 +164,7 @@ def build_graph(
     node_spacing_cells: float = DEFAULT_NODE_SPACING_CELLS,
     class_radius_cells: int = DEFAULT_CLASS_RADIUS_CELLS,
     subgoal_class_radius_cells: int = 0,
+    goal_offset_features: bool = False,
     goal_distance: str = "geodesic",
     inflation_m: float = DEFAULT_INFLATION_M,
     planning_grid: PlanningGrid | None = None,
@@ -196,7 +217,7 @@ def build_graph(
         goal_len = np.where(np.isfinite(geo), geo, euclid)
 
     # Features.
-    x = np.zeros((N, NUM_NODE_FEATURES), dtype=np.float32)
+    x = np.zeros((N, num_node_features(goal_offset_features)), dtype=np.float32)
     cls = _node_classes(
         partial_map, node_rc[:-1], V, int(class_radius_cells), int(subgoal_class_radius_cells)
     )
@@ -209,6 +230,8 @@ def build_graph(
     x[:, FEATURE_NEIGHBOURS] = degree
     x[V : V + F, FEATURE_IS_SUBGOAL] = 1.0
     x[goal_node, FEATURE_IS_GOAL] = 1.0
+    if goal_offset_features:
+        x[:, FEATURE_GOAL_OFFSET] = (node_xy - goal_xy) / GOAL_OFFSET_SCALE_M
 
     src = [u for u, _, _ in edges] + list(others)
     dst = [v for _, v, _ in edges] + [goal_node] * (N - 1)
@@ -252,7 +275,7 @@ def node_targets(graph: PartialMapGraph, labels) -> tuple[np.ndarray, np.ndarray
 def to_pyg(graph: PartialMapGraph, y=None, **node_attrs):
     """A ``torch_geometric.data.Data`` of the graph (torch is imported here only).
 
-    Attributes: ``x`` (N, 7) float32, ``edge_index`` (2, E) int64, ``edge_attr``
+    Attributes: ``x`` (N, 7 or 9) float32, ``edge_index`` (2, E) int64, ``edge_attr``
     (E, 1) float32, ``pos`` (N, 2) float32 metres, ``is_subgoal`` (N,) bool,
     ``frontier_id`` (N,) int64 (``-1`` off subgoals), ``y`` when given, and any
     extra per-node arrays passed as keywords (numpy arrays become tensors).

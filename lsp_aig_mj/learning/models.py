@@ -41,6 +41,9 @@ class Architecture:
     """Add the graph's mean node embedding to every node after each layer, and an MLP head:
     lets a subgoal compare its own colour with colours seen anywhere in the map (the cue)."""
 
+    in_features: int = NUM_NODE_FEATURES
+    """Node-feature width (9 for graphs with ``goal_offset_features``)."""
+
     @property
     def outputs(self) -> int:
         return 3 if self.kind == "lsp" else 1
@@ -54,7 +57,7 @@ class SubgoalGNN(nn.Module):
         self.arch = arch
         h = arch.hidden
         self.encoder = nn.Sequential(
-            nn.Linear(NUM_NODE_FEATURES, h), nn.LeakyReLU(0.1), nn.Linear(h, h)
+            nn.Linear(arch.in_features, h), nn.LeakyReLU(0.1), nn.Linear(h, h)
         )
         self.convs = nn.ModuleList(
             GATv2Conv(h, h // arch.heads, heads=arch.heads, edge_dim=1) for _ in range(arch.layers)

@@ -60,12 +60,12 @@ class LspGnnPlanner(Planner):
         # contention extra threads make GATv2's scatter several times slower.
         torch.set_num_threads(1)
         self.model, self.card = load_model(model_path, kind="lsp")
-        self.graph_params = _card_graph(model_path, self.card)
+        self.graph_params = _card_graph(model_path, self.card, self.model.arch.in_features)
         """How this model's graphs are built (learning.graph.GRAPH_PARAMS)."""
         self.voi_model = None
         if voi_model_path:
             self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
-            voi_graph = _card_graph(voi_model_path, self.voi_card)
+            voi_graph = _card_graph(voi_model_path, self.voi_card, self.voi_model.arch.in_features)
             if voi_graph != self.graph_params:
                 raise ModelFileError(
                     f"{voi_model_path}: graph {voi_graph} differs from {model_path}'s "
@@ -208,14 +208,21 @@ class LspGnnPlanner(Planner):
         return path
 
 
-def _card_graph(path, card: dict) -> dict:
-    from lsp_aig_mj.learning.graph import graph_params
+def _card_graph(path, card: dict, in_features: int) -> dict:
+    from lsp_aig_mj.learning.graph import graph_params, num_node_features
     from lsp_aig_mj.learning.models import ModelFileError
 
     try:
-        return graph_params(card.get("graph", {}))
+        params = graph_params(card.get("graph", {}))
     except (ValueError, TypeError) as err:
         raise ModelFileError(f"{path}: card field graph: {err}") from None
+    width = num_node_features(params["goal_offset_features"])
+    if in_features != width:
+        raise ModelFileError(
+            f"{path}: card field architecture.in_features is {in_features}, "
+            f"its graph {params} has {width} node features"
+        )
+    return params
 
 
 @register_planner("lsp_aig")
