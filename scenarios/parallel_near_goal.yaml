@@ -15,8 +15,11 @@ seeds:
 planner:
   name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
   models:
-    lsp: models/parallel/lsp_gnn.pt
-    voi: models/parallel/voi.pt
+    # Networks on goal-offset graphs (datagen.graph below; not in the paper):
+    # on 100 seeds both learned planners cost ~40-60 m less than with the
+    # paper's features (models/parallel/lsp_gnn.pt, voi.pt; README, Results).
+    lsp: models/parallel/lsp_gnn_offset.pt
+    voi: models/parallel/voi_offset.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
@@ -54,5 +57,10 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 200  # V_I data on the first 200 training maps (on 60 the net was no better than the mean)
+  voi_maps: 120  # V_I data on the first 120 training maps (voi_offset.pt; voi.pt had 200)
   voi_every: 5  # one label per 2 m step, as ring
+  graph:
+    # Each node's (dx, dy) from the goal: which side of the goal's row a room
+    # lies on (below the bottom hallway: always a dead end). The paper's 7
+    # features without it: --set datagen.graph.goal_offset_features=false.
+    goal_offset_features: true

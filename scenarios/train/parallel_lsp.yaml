@@ -1,5 +1,7 @@
-# LSP-GNN for parallel: python -m lsp_aig_mj.train scenarios/train/parallel_lsp.yaml
+# LSP-GNN for parallel on the paper's 7 node features (the shipped default is
+# parallel_lsp_offset.yaml): python -m lsp_aig_mj.train scenarios/train/parallel_lsp.yaml
 # Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
+#   --set datagen.graph.goal_offset_features=false --out data/parallel/lsp
 environment: parallel
 kind: lsp
 data: data/parallel/lsp

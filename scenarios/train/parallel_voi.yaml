@@ -1,4 +1,5 @@
-# V_I network for LSP-AIG on parallel: python -m lsp_aig_mj.train scenarios/train/parallel_voi.yaml
+# V_I network for LSP-AIG on parallel, paper's features (the shipped default is
+# parallel_voi_offset.yaml): python -m lsp_aig_mj.train scenarios/train/parallel_voi.yaml
 # Data (needs the base policy models/parallel/lsp_gnn.pt):
 #   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn.pt --seeds 0:200 --voi-every 5 --workers 2
 environment: parallel
