@@ -22,7 +22,8 @@ import torch
 from torch import nn
 from torch_geometric.nn import GATv2Conv, global_mean_pool
 
-NUM_NODE_FEATURES = 7
+from lsp_aig_mj.learning.graph import NUM_NODE_FEATURES  # the paper's 7; one definition
+
 COST_SCALE_M = 10.0
 """Regression heads work in units of 10 m, so losses of P_S and costs are comparable."""
 
