@@ -149,6 +149,67 @@ def test_out_dir_of_another_setting_is_refused(jint, tmp_path, capsys):
     assert (out / "trials" / "naive-seed10000" / "summary.json").stat().st_mtime_ns == before
 
 
+def retrained_copy(src: Path, dst: Path, nudge: float) -> Path:
+    """A loadable copy of ``src`` (and its card) with different weights: a retrained model."""
+    import torch
+
+    state = torch.load(src, map_location="cpu", weights_only=True)
+    first = next(iter(state))
+    state[first] = state[first] + nudge
+    torch.save(state, dst)
+    dst.with_suffix(".json").write_text(src.with_suffix(".json").read_text())
+    return dst
+
+
+def test_retrained_model_invalidates_only_the_planners_that_read_it(jint, tmp_path, capsys):
+    lsp = ROOT / "models" / "jint" / "lsp_gnn.pt"
+    old = retrained_copy(lsp, tmp_path / "old.pt", 0.0)
+    new = retrained_copy(lsp, tmp_path / "new.pt", 0.01)
+    out = tmp_path / "out"
+
+    def argv(planners: str, model: Path) -> list:
+        return [jint, "--planners", planners, "--seeds", "10000:10001", "--out", out, *NO_LOG,
+                *short(2), "--no-progress", "--set", f"planner.models.lsp={model}"]  # fmt: skip
+
+    def stamp(planner: str) -> tuple[int, int]:
+        st = (out / "trials" / f"{planner}-seed10000" / "summary.json").stat()
+        return st.st_ino, st.st_mtime_ns
+
+    assert run_eval(*argv("naive,lsp_gnn", old)) == 0
+    naive, lsp_gnn = stamp("naive"), stamp("lsp_gnn")
+    # Naive reads no model: its trials stay valid after the LSP model is retrained.
+    assert run_eval(*argv("naive", new)) == 0
+    assert stamp("naive") == naive
+    capsys.readouterr()
+    assert run_eval(*argv("naive,lsp_gnn", new)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "planner.models.lsp" in err and "--rerun lsp_gnn" in err, err
+    assert stamp("lsp_gnn") == lsp_gnn
+    assert run_eval(*argv("naive,lsp_gnn", new), "--rerun", "naive,lsp_gnn,") == 0
+    assert stamp("naive") != naive and stamp("lsp_gnn") != lsp_gnn
+    # The record now holds the new model: the old one is refused in turn.
+    assert run_eval(*argv("lsp_gnn", old)) == 2
+    assert run_eval(*argv("lsp_gnn", new), "--rerun", "naive") == 2
+    assert "--rerun naive: not one of --planners" in capsys.readouterr().err
+
+
+def test_out_dir_of_the_flat_record_before_per_planner_models_is_read(jint, tmp_path):
+    """Eval folders written before per-planner records (one flat dict) are still trusted."""
+    out = tmp_path / "out"
+    argv = [jint, "--planners", "naive", "--seeds", "10000:10001", "--out", out, *NO_LOG,
+            *short(2), "--no-progress"]  # fmt: skip
+    assert run_eval(*argv) == 0
+    record = json.loads((out / "scenario.json").read_text())
+    flat = {**record["fields"], "planner.models.lsp": "x.pt", "planner.models_sha256.lsp": "ab"}
+    (out / "scenario.json").write_text(json.dumps(flat))
+    before = (out / "trials" / "naive-seed10000" / "summary.json").stat().st_mtime_ns
+    assert run_eval(*argv) == 0
+    assert (out / "trials" / "naive-seed10000" / "summary.json").stat().st_mtime_ns == before
+    record = json.loads((out / "scenario.json").read_text())
+    assert record["planner_models"]["lsp_gnn"] == {"lsp": "ab"}
+    assert record["planner_models"]["naive"] == {}
+
+
 # --------------------------------------------------------------------------- resuming, crashes
 
 

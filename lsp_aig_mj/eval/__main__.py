@@ -3,9 +3,13 @@
 Each trial runs into ``OUT/trials/<planner>-seed<N>/`` (``summary.json``, plus
 ``run.mcap`` unless ``--set logging.enabled=false``; rendering is always off).
 Finished trials are skipped, so a killed batch resumes; a trial that crashes is
-recorded as ``crashed`` and the batch goes on. At the end (or on SIGINT/SIGTERM,
-after the running trials stop) ``OUT`` gets ``results.csv``, ``table.md``,
-``scatter_<baseline>_vs_<ref>.png`` and ``summary.json``.
+recorded as ``crashed`` and the batch goes on. ``OUT/scenario.json`` records what
+the trials depend on: the scenario's outcome fields (another setting is refused)
+and, per planner, its model files' sha256 (after retraining one model, rerun only
+the planners that read it with ``--rerun``; the others' trials are kept). At the
+end (or on SIGINT/SIGTERM, after the running trials stop) ``OUT`` gets
+``results.csv``, ``table.md``, ``scatter_<baseline>_vs_<ref>.png`` and
+``summary.json``.
 
 Exit codes: 0 every trial has a result and none crashed, 1 otherwise
 (interrupted, crashed, a worker died), 2 bad input (one line on stderr naming
@@ -18,6 +22,7 @@ import argparse
 import importlib.util
 import json
 import os
+import shutil
 import signal
 import sys
 from dataclasses import dataclass
@@ -44,6 +49,9 @@ class EvalPlan:
     workers: int
     backend: str
     address: str | None
+    rerun: list[str]
+    record: dict
+    """What ``OUT/scenario.json`` is to hold: outcome fields and each planner's model sha256s."""
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -61,6 +69,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--out", help="output folder (default logs/eval/<scenario>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field, e.g. limits.max_sim_time_s=300")  # fmt: skip
+    p.add_argument("--rerun", metavar="PLANNERS",
+                   help="discard OUT's trials of these planners and run them again "
+                        "(after retraining a model they use)")  # fmt: skip
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p.parse_args(argv)
 
@@ -81,25 +92,63 @@ def eval_scenario(scenario: Scenario) -> Scenario:
 
 
 def _outcome_fields(scenario: Scenario) -> dict:
+    """The scenario's fields that change any trial's outcome, flattened; models aside."""
     flat: dict = {}
 
     def walk(node: object, prefix: str) -> None:
         if isinstance(node, dict):
             for key, value in node.items():
                 walk(value, f"{prefix}{key}.")
-        elif not prefix[:-1].startswith(OUTCOME_IRRELEVANT):
+        elif not prefix[:-1].startswith(OUTCOME_IRRELEVANT + ("planner.models",)):
             flat[prefix[:-1]] = node
 
     walk(scenario.model_dump(mode="json"), "")
-    from lsp_aig_mj.trial import file_sha256
-
-    for key, path in sorted(scenario.planner.models.items()):  # a retrained model differs
-        flat[f"planner.models_sha256.{key}"] = file_sha256(path) if Path(path).is_file() else None
     return flat
 
 
-def check_out_dir(out: Path, scenario: Scenario) -> None:
-    """``OUT`` must be writable and, when it holds trials, hold them for this scenario."""
+def _planner_models(scenario: Scenario, planners: list[str]) -> dict[str, dict]:
+    """Per planner, the sha256 of each model file it reads: a retrained model changes it."""
+    from lsp_aig_mj.trial import file_sha256
+
+    models = scenario.planner.models
+    return {
+        planner: {
+            key: file_sha256(models[key]) if Path(models.get(key, "")).is_file() else None
+            for key in LEARNED_PLANNERS.get(planner, ())
+        }
+        for planner in planners
+    }
+
+
+def _read_record(out: Path) -> dict | None:
+    """``OUT/scenario.json``: ``fields`` (shared by all trials) and ``planner_models``."""
+    try:
+        before = json.loads((out / "scenario.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if "fields" in before:
+        return before
+    # Before per-planner records, one flat dict held the fields and every model's sha256.
+    fields = {k: v for k, v in before.items() if not k.startswith("planner.models")}
+    shas = {k.rsplit(".", 1)[1]: v for k, v in before.items() if "models_sha256." in k}
+    planner_models = {
+        p: {key: shas.get(key) for key in LEARNED_PLANNERS.get(p, ())} for p in known_planners()
+    }
+    return {"fields": fields, "planner_models": planner_models}
+
+
+def _has_trials(out: Path, planner: str) -> bool:
+    return any((out / "trials").glob(f"{planner}-seed*"))
+
+
+def check_out_dir(out: Path, scenario: Scenario, planners: list[str], rerun: list[str]) -> dict:
+    """``OUT`` must be writable and hold only trials this run can trust; returns its new record.
+
+    Every trial in ``OUT`` shares the scenario's outcome fields. A planner's trials
+    also depend on its model files: running a planner whose models changed since its
+    trials in ``OUT`` were made is refused unless it is in ``rerun`` (its trials are
+    then discarded); other planners' trials stay valid.
+    """
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / f".write_test_{os.getpid()}"
@@ -107,18 +156,30 @@ def check_out_dir(out: Path, scenario: Scenario) -> None:
         probe.unlink()
     except OSError as err:
         raise ConfigError(f"--out {out}: not writable ({err.strerror})") from None
-    try:
-        before = json.loads((out / "scenario.json").read_text())
-    except (OSError, ValueError):
-        return
-    now = _outcome_fields(scenario)
-    changed = sorted(k for k in set(before) | set(now) if before.get(k) != now.get(k))
+    fields, models = _outcome_fields(scenario), _planner_models(scenario, planners)
+    before = _read_record(out)
+    if before is None:
+        return {"fields": fields, "planner_models": models}
+    old = before["fields"]
+    changed = sorted(k for k in set(old) | set(fields) if old.get(k) != fields.get(k))
     if changed:
         raise ConfigError(
             f"--out {out}: holds trials of another scenario setting ({changed[0]}: "
-            f"{before.get(changed[0])!r} there, {now.get(changed[0])!r} now); "
+            f"{old.get(changed[0])!r} there, {fields.get(changed[0])!r} now); "
             "use another --out or remove it"
         )
+    for planner in planners:
+        then = before["planner_models"].get(planner)
+        if planner in rerun or then is None or then == models[planner]:
+            continue
+        if _has_trials(out, planner):
+            key = next((k for k in models[planner] if then.get(k) != models[planner][k]), "?")
+            raise ConfigError(
+                f"--out {out}: holds {planner} trials made with another planner.models.{key} "
+                f"(sha256 {str(then.get(key))[:12]} there, {str(models[planner][key])[:12]} now); "
+                f"use --rerun {planner} to discard them, or another --out"
+            )
+    return {"fields": fields, "planner_models": {**before["planner_models"], **models}}
 
 
 def validate(args: argparse.Namespace) -> EvalPlan:
@@ -158,10 +219,14 @@ def validate(args: argparse.Namespace) -> EvalPlan:
                 raise ConfigError(f"{args.scenario}: planner.models.{key}: required by {planner}")
     for key in dict.fromkeys(k for p in planners for k in LEARNED_PLANNERS.get(p, ())):
         check_model_file(args.scenario, key, models[key], key)
+    rerun = list(dict.fromkeys(p.strip() for p in (args.rerun or "").split(",") if p.strip()))
+    for planner in rerun:
+        if planner not in planners:
+            raise ConfigError(f"--rerun {planner}: not one of --planners {args.planners}")
     out = Path(args.out or Path("logs") / "eval" / scenario.name)
-    check_out_dir(out, scenario)
+    record = check_out_dir(out, scenario, planners, rerun)
     return EvalPlan(scenario, str(args.scenario), planners, seeds, out, args.workers,
-                    args.backend, args.address)  # fmt: skip
+                    args.backend, args.address, rerun, record)  # fmt: skip
 
 
 def make_jobs(plan: EvalPlan) -> list[TrialJob]:
@@ -190,7 +255,10 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     out = plan.out
-    write_text_atomic(out / "scenario.json", json.dumps(_outcome_fields(plan.scenario), indent=1))
+    for planner in plan.rerun:  # discard before the new record, so a kill between trusts none
+        for trial_dir in sorted((out / "trials").glob(f"{planner}-seed*")):
+            shutil.rmtree(trial_dir)
+    write_text_atomic(out / "scenario.json", json.dumps(plan.record, indent=1))
     jobs = make_jobs(plan)
     saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in saved:
