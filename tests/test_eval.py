@@ -200,7 +200,8 @@ def test_out_dir_of_the_flat_record_before_per_planner_models_is_read(jint, tmp_
             *short(2), "--no-progress"]  # fmt: skip
     assert run_eval(*argv) == 0
     record = json.loads((out / "scenario.json").read_text())
-    flat = {**record["fields"], "planner.models.lsp": "x.pt", "planner.models_sha256.lsp": "ab"}
+    flat = {**record["fields"], "planner.models.lsp": "x.pt", "planner.models_sha256.lsp": "ab",
+            "datagen.voi_maps": 12}  # fmt: skip
     (out / "scenario.json").write_text(json.dumps(flat))
     before = (out / "trials" / "naive-seed10000" / "summary.json").stat().st_mtime_ns
     assert run_eval(*argv) == 0

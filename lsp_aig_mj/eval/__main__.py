@@ -33,8 +33,10 @@ from lsp_aig_mj.config import LEARNED_PLANNERS, ConfigError, Scenario, load_scen
 from lsp_aig_mj.datagen import parse_seed_range
 from lsp_aig_mj.eval.runner import BACKENDS, TrialJob, request_stop, run_batch, trial_path
 
-OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name")
-"""Scenario fields that do not change a trial's outcome (ignored when resuming into OUT)."""
+OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name", "datagen")
+"""Scenario fields that do not change a trial's outcome (ignored when resuming into OUT).
+
+``datagen`` only feeds training; a planner builds its graphs as its model card says."""
 
 
 @dataclass
@@ -160,7 +162,8 @@ def check_out_dir(out: Path, scenario: Scenario, planners: list[str], rerun: lis
     before = _read_record(out)
     if before is None:
         return {"fields": fields, "planner_models": models}
-    old = before["fields"]
+    # Ignore what an older record kept that is now known not to matter.
+    old = {k: v for k, v in before["fields"].items() if not k.startswith(OUTCOME_IRRELEVANT)}
     changed = sorted(k for k in set(old) | set(fields) if old.get(k) != fields.get(k))
     if changed:
         raise ConfigError(
