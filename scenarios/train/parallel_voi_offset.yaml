@@ -2,7 +2,9 @@
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi_offset.yaml
 # Data (needs the base policy models/parallel/lsp_gnn_offset.pt):
 #   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn_offset.pt
-#   --seeds 0:120 --voi-every 5 --workers 2 --out data/parallel/voi_offset
+#   --seeds 0:300 --voi-every 5 --workers 2 --out data/parallel/voi_offset
+# (built as 0:120, then 120:300 into the same folder; on 120 maps val RMSE was 15.2 m
+#  against 10.0 on the training maps: more maps, not a bigger network)
 environment: parallel
 kind: voi
 data: data/parallel/voi_offset
