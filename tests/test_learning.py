@@ -83,6 +83,21 @@ def test_lsp_aig_refuses_a_voi_model_built_on_other_graphs(model_file, tmp_path)
         LspAigPlanner(str(model_file), str(voi))
 
 
+def test_model_file_bytes_depend_on_the_weights_not_the_path(tmp_path) -> None:
+    """The same weights saved under two names are the same bytes (one sha256 for eval)."""
+    from lsp_aig_mj.learning.models import save_model
+
+    torch.manual_seed(0)
+    model = SubgoalGNN(Architecture(kind="voi"))
+    a, b = tmp_path / "a.pt", tmp_path / "sub" / "voi_other_name.pt"
+    save_model(model, a, {"kind": "voi"})
+    save_model(model, b, {"kind": "voi"})
+    assert a.read_bytes() == b.read_bytes()
+    loaded, _ = load_model(b, kind="voi")
+    for key, value in model.state_dict().items():
+        assert torch.equal(loaded.state_dict()[key], value)
+
+
 def test_goal_offset_graphs_travel_from_datagen_to_the_planner(tmp_path) -> None:
     """``datagen.graph.goal_offset_features`` widens the node features to 9; train sizes
     the network from the data, and the planner builds 9-wide graphs from the card."""

@@ -14,6 +14,7 @@ or tensors do not match is refused with :class:`ModelFileError`.
 
 from __future__ import annotations
 
+import io
 import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -102,8 +103,12 @@ def save_model(model: SubgoalGNN, path: Path, card: dict) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     card = {**card, "architecture": asdict(model.arch)}
+    # torch.save names the zip's top folder after the file it writes; through a buffer
+    # it is always "archive", so the bytes (and sha256) depend on the weights only.
+    buffer = io.BytesIO()
+    torch.save(model.state_dict(), buffer)
     tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(model.state_dict(), tmp)
+    tmp.write_bytes(buffer.getvalue())
     tmp.replace(path)
     card_path = path.with_suffix(".json")
     tmp_card = card_path.with_name(f".{card_path.name}.tmp")
