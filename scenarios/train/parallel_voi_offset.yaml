@@ -2,19 +2,16 @@
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi_offset.yaml
 # Data (needs the base policy models/parallel/lsp_gnn_offset.pt):
 #   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn_offset.pt
-#   --seeds 0:300 --voi-every 5 --workers 2 --out data/parallel/voi_offset
-# (built as 0:120, then 120:300 into the same folder; on 120 maps val RMSE was 15.2 m
-#  against 10.0 on the training maps: more maps, not a bigger network; on 300 maps
-#  16000 steps gave val RMSE 14.1 m, 8000 steps 14.9, the mean 16.6)
+#   --seeds 0:120 --voi-every 5 --workers 2 --out data/parallel/voi_offset
 environment: parallel
 kind: voi
 data: data/parallel/voi_offset
 out: models/parallel/voi_offset.pt
-steps: 16000
+steps: 8000
 vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
 batch_size: 8
 lr: 0.001
-lr_decay_every: 6000
+lr_decay_every: 3000
 lr_decay: 0.5
 val_fraction: 0.1
 seed: 0
