@@ -31,7 +31,14 @@ from pathlib import Path
 from lsp_aig_mj.cli import OneLineParser
 from lsp_aig_mj.config import LEARNED_PLANNERS, ConfigError, Scenario, load_scenario
 from lsp_aig_mj.datagen import parse_seed_range
-from lsp_aig_mj.eval.runner import BACKENDS, TrialJob, request_stop, run_batch, trial_path
+from lsp_aig_mj.eval.runner import (
+    BACKENDS,
+    TrialJob,
+    planner_trials,
+    request_stop,
+    run_batch,
+    trial_path,
+)
 
 OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name", "datagen")
 """Scenario fields that do not change a trial's outcome (ignored when resuming into OUT).
@@ -109,16 +116,14 @@ def _outcome_fields(scenario: Scenario) -> dict:
 
 
 def _planner_models(scenario: Scenario, planners: list[str]) -> dict[str, dict]:
-    """Per planner, the sha256 of each model file it reads: a retrained model changes it."""
+    """Per planner, the sha256 of each model file it reads: a retrained model changes it.
+
+    :func:`validate` has refused missing model files before this runs."""
     from lsp_aig_mj.trial import file_sha256
 
     models = scenario.planner.models
     return {
-        planner: {
-            key: file_sha256(models[key]) if Path(models.get(key, "")).is_file() else None
-            for key in LEARNED_PLANNERS.get(planner, ())
-        }
-        for planner in planners
+        p: {key: file_sha256(models[key]) for key in LEARNED_PLANNERS.get(p, ())} for p in planners
     }
 
 
@@ -137,10 +142,6 @@ def _read_record(out: Path) -> dict | None:
         p: {key: shas.get(key) for key in LEARNED_PLANNERS.get(p, ())} for p in known_planners()
     }
     return {"fields": fields, "planner_models": planner_models}
-
-
-def _has_trials(out: Path, planner: str) -> bool:
-    return any((out / "trials").glob(f"{planner}-seed*"))
 
 
 def check_out_dir(out: Path, scenario: Scenario, planners: list[str], rerun: list[str]) -> dict:
@@ -175,7 +176,7 @@ def check_out_dir(out: Path, scenario: Scenario, planners: list[str], rerun: lis
         then = before["planner_models"].get(planner)
         if planner in rerun or then is None or then == models[planner]:
             continue
-        if _has_trials(out, planner):
+        if planner_trials(out, planner):
             key = next((k for k in models[planner] if then.get(k) != models[planner][k]), "?")
             raise ConfigError(
                 f"--out {out}: holds {planner} trials made with another planner.models.{key} "
@@ -259,7 +260,7 @@ def main(argv: list[str] | None = None) -> int:
 
     out = plan.out
     for planner in plan.rerun:  # discard before the new record, so a kill between trusts none
-        for trial_dir in sorted((out / "trials").glob(f"{planner}-seed*")):
+        for trial_dir in planner_trials(out, planner):
             shutil.rmtree(trial_dir)
     write_text_atomic(out / "scenario.json", json.dumps(plan.record, indent=1))
     jobs = make_jobs(plan)

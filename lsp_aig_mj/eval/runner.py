@@ -69,6 +69,11 @@ def trial_path(out_root: Path, planner: str, seed: int) -> Path:
     return Path(out_root) / "trials" / f"{planner}-seed{seed}"
 
 
+def planner_trials(out_root: Path, planner: str) -> list[Path]:
+    """Every trial folder of ``planner`` under ``out_root`` (named as :func:`trial_path`)."""
+    return sorted((Path(out_root) / "trials").glob(f"{planner}-seed*"))
+
+
 def finished_summary(trial_dir: Path) -> dict | None:
     """The trial's summary when it finished (any termination but ``interrupted``), else None."""
     try:
