@@ -141,6 +141,9 @@ class GraphConfig(_Strict):
     goal_offset_features: bool = Field(
         False, description="add each node's (dx, dy) from the goal, 10 m units (not in the paper)"
     )
+    robot_offset_features: bool = Field(
+        False, description="add each node's (dx, dy) from the robot, 10 m units (not in the paper)"
+    )
 
 
 class DatagenConfig(_Strict):

@@ -167,7 +167,7 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
             None, pmap, frontiers, pose.xy, goal, sc.planning.inflation_m, known_grid=known_grid
         )
         graph = build_graph(pmap, frontiers, goal, inflation_m=sc.planning.inflation_m,
-                            **sc.datagen.graph.model_dump())  # fmt: skip
+                            robot_xy_m=pose.xy, **sc.datagen.graph.model_dump())  # fmt: skip
         samples.append(sample_from(graph, labels))
 
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode=sc.datagen.mode, on_replan=on_replan,

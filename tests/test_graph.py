@@ -180,6 +180,28 @@ def test_goal_offset_features_by_hand():
     np.testing.assert_allclose(g.x[:, 8], 0.0, atol=1e-6)
 
 
+def test_robot_offset_features_by_hand():
+    """Same corridor, robot at cell (3, 10): each node's offset from the robot follows the
+    goal offsets; the goal node's is the goal's offset from the robot (18 cells east)."""
+    pm = corridor_map()
+    fs = FrontierTracker().update(detect_frontiers(pm.occupancy, RES))
+    goal, robot = cell_to_xy((3, 28), RES), cell_to_xy((3, 10), RES)
+    kw = dict(node_spacing_cells=6, inflation_m=0.0, goal_offset_features=True)
+    with_goal = build_graph(pm, fs, goal, **kw)
+    g = build_graph(pm, fs, goal, robot_offset_features=True, robot_xy_m=robot, **kw)
+    assert g.x.shape == (6, num_node_features(True, True)) == (6, 11)
+    np.testing.assert_array_equal(g.x[:, :9], with_goal.x)
+    assert g.x[node_at(g, (3, 1)), 9] == pytest.approx(-9 * RES / 10.0)
+    assert g.x[g.goal_node, 9:].tolist() == pytest.approx([18 * RES / 10.0, 0.0])
+    np.testing.assert_allclose(g.x[:, 10], 0.0, atol=1e-6)
+    # Without the goal offsets the robot offsets take their place.
+    alone = build_graph(pm, fs, goal, node_spacing_cells=6, inflation_m=0.0,
+                        robot_offset_features=True, robot_xy_m=robot)  # fmt: skip
+    np.testing.assert_array_equal(alone.x[:, 7:], g.x[:, 9:])
+    with pytest.raises(ValueError, match="needs robot_xy_m"):
+        build_graph(pm, fs, goal, robot_offset_features=True)
+
+
 def test_graph_params_fill_defaults_and_refuse_unknown_keys():
     from lsp_aig_mj.learning.graph import GRAPH_PARAMS, graph_params
 

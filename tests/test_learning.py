@@ -98,24 +98,34 @@ def test_model_file_bytes_depend_on_the_weights_not_the_path(tmp_path) -> None:
         assert torch.equal(loaded.state_dict()[key], value)
 
 
-def test_goal_offset_graphs_travel_from_datagen_to_the_planner(tmp_path) -> None:
-    """``datagen.graph.goal_offset_features`` widens the node features to 9; train sizes
-    the network from the data, and the planner builds 9-wide graphs from the card."""
+def test_offset_graphs_travel_from_datagen_to_the_planner(tmp_path) -> None:
+    """``datagen.graph.goal_offset_features`` and ``robot_offset_features`` widen the node
+    features to 11; train sizes the network from the data, and the planner builds
+    11-wide graphs from the card (with the robot where it plans from)."""
     from lsp_aig_mj.planning import make_planner
 
     data = tmp_path / "data"
     args = [str(JINT), "--seeds", "0:1", "--out", str(data), "--no-progress"]
-    assert datagen.main([*args, "--set", "datagen.graph.goal_offset_features=true"]) == 0
+    offsets = ["--set", "datagen.graph.goal_offset_features=true",
+               "--set", "datagen.graph.robot_offset_features=true"]  # fmt: skip
+    assert datagen.main([*args, *offsets]) == 0
     samples = load_samples(data)
-    assert samples and all(s["x"].shape[1] == 9 for _, s in samples)
+    assert samples and all(s["x"].shape[1] == 11 for _, s in samples)
+    # The first replan is at the start: the goal node's robot offset is goal - start / 10 m.
+    from lsp_aig_mj.worlds import generate
+
+    world = generate("jint", 0)
+    goal_row = samples[0][1]["x"][-1]
+    expected = (np.asarray(world.goal_xy_m) - np.asarray(world.start_xy_m)) / 10.0
+    np.testing.assert_allclose(goal_row[9:].numpy(), expected, atol=0.05)
     cfg, model = tmp_path / "train.yaml", tmp_path / "m" / "lsp_gnn.pt"
     cfg.write_text(f"environment: jint\nkind: lsp\ndata: {data}\nout: {model}\nsteps: 5\n")
     assert train.main([str(cfg), "--no-progress"]) == 0
     _, card = load_model(model)
-    assert card["architecture"]["in_features"] == 9
-    assert card["graph"]["goal_offset_features"] is True
+    assert card["architecture"]["in_features"] == 11
+    assert card["graph"]["goal_offset_features"] is card["graph"]["robot_offset_features"] is True
     planner = make_planner("lsp_gnn", model_path=str(model))
-    assert planner.graph_params["goal_offset_features"] is True
+    assert planner.graph_params["robot_offset_features"] is True
     from lsp_aig_mj.mapping import PartialMap
 
     pmap = PartialMap((30, 60))
@@ -126,7 +136,7 @@ def test_goal_offset_graphs_travel_from_datagen_to_the_planner(tmp_path) -> None
     # A card whose graph and network width disagree is refused by name.
     card["graph"]["goal_offset_features"] = False
     model.with_suffix(".json").write_text(json.dumps(card))
-    with pytest.raises(ModelFileError, match="in_features is 9"):
+    with pytest.raises(ModelFileError, match="in_features is 11"):
         make_planner("lsp_gnn", model_path=str(model))
 
 

@@ -32,14 +32,14 @@ def _branch_probs(scenario: Scenario, gnn, seed: int, with_cue: bool, out: Path)
     other = BLUE if goal_class == RED else RED
     found: list[tuple[float, float]] = []
 
-    def on_replan(_t, pmap, _pose, plan, planner) -> None:
+    def on_replan(_t, pmap, pose, plan, planner) -> None:
         if found or planner.detour_pending:
             return
         if with_cue and not (pmap.occupancy[cue] != UNKNOWN).any():
             return
         cls = {f.id: int(world.semantic[tuple(f.subgoal_rc)]) for f in plan.frontiers}
         if goal_class in cls.values() and other in cls.values():
-            est = gnn.estimate(pmap, plan.frontiers, world.goal_xy_m)
+            est = gnn.estimate(pmap, plan.frontiers, world.goal_xy_m, pose.xy)
             best = {c: max((est[i]["P_S"] for i, k in cls.items() if k == c and i in est),
                            default=np.nan) for c in (goal_class, other)}  # fmt: skip
             found.append((best[goal_class], best[other]))

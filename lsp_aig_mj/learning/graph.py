@@ -42,6 +42,14 @@ worlds share one orientation (hallways along x), so the offset's sign means
 the same in every map of an environment. A deviation from the paper, off by
 default.
 
+With ``robot_offset_features`` two more follow (after the goal offsets when
+both are on): the node's offset from the robot, ``(x - x_robot, y - y_robot)``
+in the same units; the goal node's is the goal's offset from the robot. The
+paper's graph does not say where the robot is, yet what revealing a region is
+worth depends on it: a hallway end beside the robot at the start of a trial
+(most of the trip still ahead, the detour short) and the same end seen from
+the far side of the map later. Not in the paper, off by default.
+
 How a model's graphs are built is part of the model: datagen records these
 parameters in its manifest, ``train`` copies them into the card (``graph``) and
 the planners build their graphs with them (:data:`GRAPH_PARAMS`).
@@ -85,6 +93,7 @@ GRAPH_PARAMS = {
     "class_radius_cells": DEFAULT_CLASS_RADIUS_CELLS,
     "subgoal_class_radius_cells": 0,
     "goal_offset_features": False,
+    "robot_offset_features": False,
 }
 """The keyword parameters of :func:`build_graph` a dataset and its models share (defaults)."""
 
@@ -98,17 +107,19 @@ def graph_params(recorded: dict) -> dict:
 
 
 NUM_NODE_FEATURES = NUM_CLASSES + 3
-"""Node features of the paper's graph (``goal_offset_features`` adds 2, see below)."""
+"""Node features of the paper's graph (the goal and robot offsets add 2 each, see above)."""
 FEATURE_NEIGHBOURS = NUM_CLASSES
 FEATURE_IS_SUBGOAL = NUM_CLASSES + 1
 FEATURE_IS_GOAL = NUM_CLASSES + 2
-FEATURE_GOAL_OFFSET = slice(NUM_CLASSES + 3, NUM_CLASSES + 5)
 GOAL_OFFSET_SCALE_M = 10.0
+"""Unit of the goal and robot offset features (metres)."""
 
 
-def num_node_features(goal_offset_features: bool = False) -> int:
+def num_node_features(
+    goal_offset_features: bool = False, robot_offset_features: bool = False
+) -> int:
     """Width of a node-feature row for these graph parameters."""
-    return NUM_NODE_FEATURES + (2 if goal_offset_features else 0)
+    return NUM_NODE_FEATURES + 2 * int(goal_offset_features) + 2 * int(robot_offset_features)
 
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
@@ -165,6 +176,8 @@ def build_graph(
     class_radius_cells: int = DEFAULT_CLASS_RADIUS_CELLS,
     subgoal_class_radius_cells: int = 0,
     goal_offset_features: bool = False,
+    robot_offset_features: bool = False,
+    robot_xy_m=None,
     goal_distance: str = "geodesic",
     inflation_m: float = DEFAULT_INFLATION_M,
     planning_grid: PlanningGrid | None = None,
@@ -173,8 +186,11 @@ def build_graph(
 
     Frontier ids must be unique (track them with a FrontierTracker first). A
     planner that already inflated this map passes its ``planning_grid`` (same
-    ``inflation_m``) to save redoing it.
+    ``inflation_m``) to save redoing it. ``robot_xy_m`` is needed with
+    ``robot_offset_features``.
     """
+    if robot_offset_features and robot_xy_m is None:
+        raise ValueError("robot_offset_features needs robot_xy_m")
     if goal_distance not in ("geodesic", "euclidean"):
         raise ValueError(f"goal_distance must be 'geodesic' or 'euclidean', got {goal_distance!r}")
     ids = [int(f.id) for f in frontiers]
@@ -217,7 +233,7 @@ def build_graph(
         goal_len = np.where(np.isfinite(geo), geo, euclid)
 
     # Features.
-    x = np.zeros((N, num_node_features(goal_offset_features)), dtype=np.float32)
+    x = np.zeros((N, num_node_features(goal_offset_features, robot_offset_features)), np.float32)
     cls = _node_classes(
         partial_map, node_rc[:-1], V, int(class_radius_cells), int(subgoal_class_radius_cells)
     )
@@ -230,8 +246,13 @@ def build_graph(
     x[:, FEATURE_NEIGHBOURS] = degree
     x[V : V + F, FEATURE_IS_SUBGOAL] = 1.0
     x[goal_node, FEATURE_IS_GOAL] = 1.0
+    col = NUM_NODE_FEATURES
     if goal_offset_features:
-        x[:, FEATURE_GOAL_OFFSET] = (node_xy - goal_xy) / GOAL_OFFSET_SCALE_M
+        x[:, col : col + 2] = (node_xy - goal_xy) / GOAL_OFFSET_SCALE_M
+        col += 2
+    if robot_offset_features:
+        robot_xy = np.asarray(robot_xy_m, dtype=float)[:2]
+        x[:, col : col + 2] = (node_xy - robot_xy) / GOAL_OFFSET_SCALE_M
 
     src = [u for u, _, _ in edges] + list(others)
     dst = [v for _, v, _ in edges] + [goal_node] * (N - 1)

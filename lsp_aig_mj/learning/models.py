@@ -44,7 +44,7 @@ class Architecture:
     lets a subgoal compare its own colour with colours seen anywhere in the map (the cue)."""
 
     in_features: int = NUM_NODE_FEATURES
-    """Node-feature width (9 for graphs with ``goal_offset_features``)."""
+    """Node-feature width (7, +2 with goal offsets, +2 with robot offsets)."""
 
     @property
     def outputs(self) -> int:

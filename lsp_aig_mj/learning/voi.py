@@ -251,8 +251,10 @@ class VoiLabeller:
                 q = self._revealed_step_cost(partial_map, mask, robot_xy_m)
                 by_region[key] = 0.0 if q is None else base_q - q
             values[lab.frontier_id] = by_region[key]
-        graph = build_graph(partial_map, frontiers, self.goal_xy_m, inflation_m=self.inflation_m,
-                            **getattr(self.planner, "graph_params", {}))  # fmt: skip
+        graph = build_graph(
+            partial_map, frontiers, self.goal_xy_m, inflation_m=self.inflation_m,
+            robot_xy_m=robot_xy_m, **getattr(self.planner, "graph_params", {}),
+        )  # fmt: skip
         self.steps.append(LabelledStep(graph, labels, values, len(self.records)))
         return values
 

@@ -83,7 +83,7 @@ class LspGnnPlanner(Planner):
         self._last_choice = None
 
     def estimate(
-        self, partial_map: PartialMap, frontiers, goal_xy_m, planning_grid=None
+        self, partial_map: PartialMap, frontiers, goal_xy_m, robot_xy_m, planning_grid=None
     ) -> dict[int, dict]:
         """Network estimates per frontier id (one forward pass per network)."""
         import torch
@@ -92,7 +92,7 @@ class LspGnnPlanner(Planner):
 
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
-            planning_grid=planning_grid, **self.graph_params,
+            robot_xy_m=robot_xy_m, planning_grid=planning_grid, **self.graph_params,
         )  # fmt: skip
         x = torch.from_numpy(graph.x)
         ei = torch.from_numpy(graph.edge_index)
@@ -142,7 +142,7 @@ class LspGnnPlanner(Planner):
             cands, d_robot, d_goal = self._reachable(grid, goal_rc, robot_field, frontiers)
         if not cands:
             return self.failed(frontiers, "no frontier reachable from the robot and the goal")
-        est = self.estimate(partial_map, cands, goal_xy_m, grid)
+        est = self.estimate(partial_map, cands, goal_xy_m, robot_xy_m, grid)
         default = {"P_S": 0.0, "R_S": 0.0, "R_E": 0.0, "V_I": 0.0}
         props = [est.get(f.id, default) for f in cands]
         p = np.array([e["P_S"] for e in props])
@@ -216,7 +216,7 @@ def _card_graph(path, card: dict, in_features: int) -> dict:
         params = graph_params(card.get("graph", {}))
     except (ValueError, TypeError) as err:
         raise ModelFileError(f"{path}: card field graph: {err}") from None
-    width = num_node_features(params["goal_offset_features"])
+    width = num_node_features(params["goal_offset_features"], params["robot_offset_features"])
     if in_features != width:
         raise ModelFileError(
             f"{path}: card field architecture.in_features is {in_features}, "
