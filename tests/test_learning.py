@@ -224,7 +224,11 @@ def test_train_writes_model_and_card(model_file, dataset) -> None:
     assert val["choice_graphs"] >= 0
     # The graph recipe travels scenario -> manifest -> card (the planner builds the same).
     assert card["graph"] == read_manifest(dataset)["graph"]
-    assert card["graph"] == {"subgoal_class_radius_cells": 12, "goal_offset_features": False}
+    assert card["graph"] == {
+        "subgoal_class_radius_cells": 12,
+        "goal_offset_features": False,
+        "robot_offset_features": False,
+    }
     assert card["architecture"] == {
         "kind": "lsp",
         "hidden": 32,
@@ -375,7 +379,7 @@ def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(mod
         chosen = []
         for gap in gaps:  # gap > 0 favours the left frontier by `gap` metres of R_S
 
-            def fake(partial_map, frontiers, goal_xy_m, planning_grid=None, gap=gap):
+            def fake(partial_map, frontiers, goal_xy_m, robot_xy_m, planning_grid=None, gap=gap):
                 left = min(frontiers, key=lambda f: f.subgoal_xy_m[0]).id
                 return {f.id: {"P_S": 0.9, "R_S": 0.0 if f.id == left else gap, "R_E": 5.0}
                         for f in frontiers}  # fmt: skip
