@@ -1,5 +1,6 @@
-"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval,cue} [--json]``: figures measured in
-one run (speed; ``cue``: whether the base network reads the colour cue)."""
+"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval,cue,voi} [--json]``: figures measured
+in one run (speed; ``cue``: whether the base network reads the colour cue; ``voi``: the V_I
+network against its labels on held-out maps)."""
 
 from __future__ import annotations
 
@@ -34,7 +35,12 @@ def main(argv: list[str] | None = None) -> int:
     p_cue.add_argument("--scenario", default="scenarios/jint.yaml")
     p_cue.add_argument("--model", default=None, help="LSP-GNN model (default: the scenario's)")
     p_cue.add_argument("--seeds", default="10000:10012", help="A:B")
-    for p in (p_sim, p_plan, p_data, p_eval, p_cue):
+    p_voi = sub.add_parser("voi", help="V_I predictions against labels on held-out maps")
+    p_voi.add_argument("--scenario", default="scenarios/parallel.yaml")
+    p_voi.add_argument("--model", default=None, help="V_I model (default: the scenario's)")
+    p_voi.add_argument("--data", required=True, help="a V_I datagen folder")
+    p_voi.add_argument("--seeds", default=None, help="A:B (default: the model's val maps)")
+    for p in (p_sim, p_plan, p_data, p_eval, p_cue, p_voi):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = parser.parse_args(argv)
@@ -74,11 +80,26 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {args.scenario}: environment.name: no colour cue", file=sys.stderr)
             return 2
         figures = bench_cue(scenario, model, seeds)
+    elif args.what == "voi":
+        from lsp_aig_mj.bench.voi_bench import bench_voi
+        from lsp_aig_mj.datagen import parse_seed_range
+
+        try:
+            seeds = list(parse_seed_range(args.seeds)) if args.seeds else None
+            model = args.model or scenario.planner.models["voi"]
+        except (ConfigError, KeyError) as err:
+            print(f"error: {args.scenario}: planner.models.voi or --seeds: {err}", file=sys.stderr)
+            return 2
+        try:
+            figures = bench_voi(scenario, model, args.data, seeds)
+        except (OSError, ValueError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
     if args.json:
         print(json.dumps(figures))
     else:
         for key, value in figures.items():
-            print(f"{key:>20}: {value:.4g}" if isinstance(value, float) else f"{key:>20}: {value}")
+            print(f"{key:>28}: {value:.4g}" if isinstance(value, float) else f"{key:>28}: {value}")
     return 0
 
 
