@@ -1,3 +1,4 @@
+# EXPERIMENT, not shipped (README, Results: robot-offset node features did not help).
 # LSP-GNN for parallel with goal- and robot-offset node features (not in the paper; README, Results):
 #   python -m lsp_aig_mj.train scenarios/train/parallel_lsp_robot.yaml
 # Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
@@ -5,7 +6,7 @@
 environment: parallel
 kind: lsp
 data: data/parallel/lsp_robot
-out: models/parallel/lsp_gnn_robot.pt
+out: logs/experiments/parallel_robot/lsp_gnn_robot.pt
 steps: 10000
 batch_size: 8
 lr: 0.001

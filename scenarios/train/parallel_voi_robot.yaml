@@ -1,12 +1,13 @@
+# EXPERIMENT, not shipped (README, Results: robot-offset node features did not help).
 # V_I network for LSP-AIG on parallel, goal- and robot-offset graphs (not in the paper; README, Results):
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi_robot.yaml
-# Data (needs the base policy models/parallel/lsp_gnn_robot.pt):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn_robot.pt
-#   --seeds 0:120 --voi-every 5 --workers 2 --out data/parallel/voi_robot
+# Data (needs the base policy logs/experiments/parallel_robot/lsp_gnn_robot.pt):
+#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model logs/experiments/parallel_robot/lsp_gnn_robot.pt
+#   --seeds 0:120 --voi-every 5 --workers 2 --set datagen.graph.robot_offset_features=true --out data/parallel/voi_robot
 environment: parallel
 kind: voi
 data: data/parallel/voi_robot
-out: models/parallel/voi_robot.pt
+out: logs/experiments/parallel_robot/voi_robot.pt
 steps: 8000
 vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
 batch_size: 8
