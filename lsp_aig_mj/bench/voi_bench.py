@@ -45,6 +45,8 @@ def bench_voi(
     views: dict[int, int] = {}
     for seed, s in load_samples(data_root, set(seeds)):
         view = views[seed] = views.get(seed, -1) + 1
+        if view == 0:
+            world = generate(scenario.environment.name, seed, **scenario.environment.params)
         keep = (s["subgoal_mask"] & (s["ps"] < 0.5)).numpy()
         if not keep.any():
             continue
@@ -53,8 +55,6 @@ def bench_voi(
         x = s["x"].numpy()
         first = view < FIRST_VIEWS and not (x[:, BLUE] > 0.5).any()
         end = np.zeros(int(keep.sum()), dtype=int)
-        if view == 0:
-            world = generate(scenario.environment.name, seed, **scenario.environment.params)
         if placed and world.map_room is not None and "hallway_rows" in world.info:
             offset_m = x[keep, NUM_NODE_FEATURES : NUM_NODE_FEATURES + 2] * GOAL_OFFSET_SCALE_M
             end = _hallway_end(world, offset_m + np.asarray(world.goal_xy_m))
