@@ -45,7 +45,7 @@ def bench_voi(
     views: dict[int, int] = {}
     for seed, s in load_samples(data_root, set(seeds)):
         view = views[seed] = views.get(seed, -1) + 1
-        if view == 0:
+        if view == 0 and placed:  # the world is only needed to place frontiers at a hallway end
             world = generate(scenario.environment.name, seed, **scenario.environment.params)
         keep = (s["subgoal_mask"] & (s["ps"] < 0.5)).numpy()
         if not keep.any():
