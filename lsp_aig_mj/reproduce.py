@@ -58,13 +58,17 @@ def _seed_range(full: tuple[int, int], count: int | None) -> str:
     return f"{a}:{b if count is None else min(b, a + count)}"
 
 
+class StepFailedError(RuntimeError):
+    """A datagen/train/eval step exited non-zero (its own output says why)."""
+
+
 def _step(name: str, argv: list[str], main) -> None:
     print(
         f"[reproduce] {name}: python -m lsp_aig_mj.{name.split()[0]} {' '.join(argv)}", flush=True
     )
     rc = main(argv)
     if rc not in (0, None):
-        raise RuntimeError(f"{name} exited with {rc}")
+        raise StepFailedError(f"{name} exited with {rc}")
 
 
 def _train_config(env: str, kind: str, data: Path, out: Path, steps: int | None, dest: Path) -> str:
@@ -161,7 +165,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     for env in envs:
-        s = reproduce_env(env, args.profile, profile, Path(args.out), args.workers)
+        try:
+            s = reproduce_env(env, args.profile, profile, Path(args.out), args.workers)
+        except StepFailedError as err:  # finished steps and trials are kept: a rerun resumes
+            print(f"error: reproduce {env}: {err}; rerun the same command to resume",
+                  file=sys.stderr)  # fmt: skip
+            return 1
         print(f"[reproduce] {env} ({args.profile}): {s['wall_time_s']:.0f} s -> {s['table']}")
         print(Path(s["table"]).read_text())
     return 0

@@ -30,3 +30,14 @@ def test_bad_arguments_exit_2(capsys) -> None:
     assert reproduce.main(["jint", "--workers", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--workers" in err[0]
+
+
+def test_a_failed_step_ends_with_one_line_and_exit_1(tmp_path, monkeypatch, capsys) -> None:
+    """A step that exits non-zero (a killed eval, say) stops the reproduction with one line
+    saying which step and that a rerun resumes, not a traceback."""
+    from lsp_aig_mj import datagen
+
+    monkeypatch.setattr(datagen, "main", lambda argv: 1)
+    assert reproduce.main(["jint", "--out", str(tmp_path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "datagen lsp exited with 1" in err[0] and "resume" in err[0]
