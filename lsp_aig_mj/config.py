@@ -91,6 +91,9 @@ class PlanningConfig(_Strict):
     switch_margin_m: float = Field(
         0.0, ge=0, description="learned planners keep their last frontier within this Q margin"
     )
+    voi_scale: float = Field(
+        1.0, ge=0, description="LSP-AIG uses this times the V_I network's output (1: the paper)"
+    )
 
 
 class PlannerConfig(_Strict):

@@ -364,6 +364,45 @@ def test_lsp_gnn_falls_back_on_a_set_aside_frontier_when_no_other_is_reachable(
     assert second.ok and second.chosen_frontier_id == west
 
 
+def test_voi_scale_multiplies_the_networks_v_i(model_file, tmp_path) -> None:
+    """``planning.voi_scale`` reaches LSP-AIG from the scenario and scales V_I, and only V_I:
+    P_S, R_S, R_E are those of the base network whatever the scale."""
+    from lsp_aig_mj.config import load_scenario
+    from lsp_aig_mj.learning.models import save_model
+    from lsp_aig_mj.mapping import PartialMap
+    from lsp_aig_mj.trial import build_planner
+
+    _, card = load_model(model_file, kind="lsp")
+    torch.manual_seed(0)
+    voi = tmp_path / "voi.pt"
+    save_model(SubgoalGNN(Architecture(kind="voi")), voi, {"kind": "voi", "graph": card["graph"]})
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 20:40] = 0  # an observed corridor open at both ends
+    pmap.occupancy[11, 20:40] = pmap.occupancy[18, 20:40] = 1
+    robot, goal = np.array([12.0, 6.0]), np.array([12.0, 11.0])
+    estimates = {}
+    for scale in (1.0, 2.5):
+        sc = load_scenario(JINT, overrides=[
+            "planner.name=lsp_aig", f"planner.models.lsp={model_file}",
+            f"planner.models.voi={voi}", f"planning.voi_scale={scale}"])  # fmt: skip
+        planner = build_planner(sc, "lsp_aig", _Res(0.4))
+        assert planner.voi_scale == scale
+        planner.reset()
+        planner.plan(pmap, robot, goal)
+        estimates[scale] = planner.estimates
+    base, scaled = estimates[1.0], estimates[2.5]
+    assert len(base) == 2 and base.keys() == scaled.keys()
+    for fid, e in base.items():
+        assert e["V_I"] != 0.0
+        assert scaled[fid]["V_I"] == pytest.approx(2.5 * e["V_I"], rel=1e-6)
+        assert all(scaled[fid][k] == e[k] for k in ("P_S", "R_S", "R_E"))
+
+
+class _Res:
+    def __init__(self, resolution_m: float) -> None:
+        self.resolution_m = resolution_m
+
+
 def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(model_file) -> None:
     from lsp_aig_mj.mapping import PartialMap
     from lsp_aig_mj.planning import make_planner

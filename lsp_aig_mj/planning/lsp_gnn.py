@@ -49,6 +49,7 @@ class LspGnnPlanner(Planner):
         voi_model_path: str | None = None,
         max_frontiers: int = 8,
         switch_margin_m: float = 0.0,
+        voi_scale: float = 1.0,
         **params,
     ):
         super().__init__(**params)
@@ -74,6 +75,8 @@ class LspGnnPlanner(Planner):
         self.max_frontiers = int(max_frontiers)
         self.switch_margin_m = float(switch_margin_m)
         """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
+        self.voi_scale = float(voi_scale)
+        """V_I = this times the V_I network's output (1.0: the paper's Eq. 3 as trained)."""
         self._last_choice: int | None = None
         self.estimates: dict[int, dict[str, float]] = {}
 
@@ -111,7 +114,7 @@ class LspGnnPlanner(Planner):
                 "R_E": float(out[node, 2]),
             }
             if vi is not None:
-                e["V_I"] = float(vi[node])
+                e["V_I"] = self.voi_scale * float(vi[node])
             est[f.id] = e
         self.estimates.update(est)  # carried over by frontier identity
         return est
