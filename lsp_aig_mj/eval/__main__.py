@@ -45,6 +45,10 @@ OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name", "datagen")
 
 ``datagen`` only feeds training; a planner builds its graphs as its model card says."""
 
+ADDED_FIELDS = {"planning.voi_scale": 1.0}
+"""Outcome fields added after records were first written, with the value every trial had
+before them: a record without such a field still matches a scenario at that value."""
+
 
 @dataclass
 class EvalPlan:
@@ -165,6 +169,7 @@ def check_out_dir(out: Path, scenario: Scenario, planners: list[str], rerun: lis
         return {"fields": fields, "planner_models": models}
     # Ignore what an older record kept that is now known not to matter.
     old = {k: v for k, v in before["fields"].items() if not k.startswith(OUTCOME_IRRELEVANT)}
+    old = {**{k: v for k, v in ADDED_FIELDS.items() if k in fields}, **old}
     changed = sorted(k for k in set(old) | set(fields) if old.get(k) != fields.get(k))
     if changed:
         raise ConfigError(
