@@ -39,6 +39,9 @@ planning:
   # network's Q of the two hallway directions swings by tens of metres between
   # replans, and with no margin the robot walked back and forth (README, Results).
   switch_margin_m: 10
+  # LSP-AIG uses voi_scale x the V_I network's output (1: as trained); 1.5 and 2
+  # cost more on 30 validation seeds (README, Results).
+  voi_scale: 1.0
 controller:
   desired_speed_mps: 0.8
   goal_tolerance_m: 0.6
