@@ -266,3 +266,42 @@ def test_near_goal_start_is_in_the_hallway_next_to_the_goals(seed):
     assert top not in (start_hall, goal_hall)
     assert start_c <= 50 and world.goal_rc[1] >= 140
     assert world.info["shortest_path_cells"] >= 220
+
+
+def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
+    """``eval.split``: seed 0's map room is at the left end and its start at x 58 of 84 m
+    (the right end is nearer), seed 2's at the right end with its start at x 55: by hand,
+    seed 2 is the only one with the map room at the nearer end."""
+    from lsp_aig_mj.eval.split import FAR, NEAR, main, map_room_at_nearer_end, split_table
+    from lsp_aig_mj.worlds import generate
+
+    w0, w2 = generate("parallel", 0), generate("parallel", 2)
+    assert (w0.info["map_room_end"], w2.info["map_room_end"]) == ("left", "right")
+    assert w0.start_xy_m[0] > w0.size_m[0] / 2 and w2.start_xy_m[0] > w2.size_m[0] / 2
+    assert not map_room_at_nearer_end(w0) and map_room_at_nearer_end(w2)
+
+    rows = [{"planner": p, "seed": s, "success": "True", "cost_m": c, "map_revealed": m}
+            for p, s, c, m in [("map_seeker", 0, 150.0, "True"), ("map_seeker", 2, 90.0, "True"),
+                               ("lsp_aig", 0, 120.0, "False"), ("lsp_aig", 2, 130.0, "False"),
+                               ("lsp_aig", 3, 999.0, "False")]]  # fmt: skip
+    rows[-1]["success"] = "False"  # a failed trial has no cost to average
+    table = split_table(rows, {0: False, 2: True, 3: True})
+    assert f"| {NEAR} | map_seeker | 1 | 90.0 | 1 |" in table
+    assert f"| {NEAR} | lsp_aig | 1 | 130.0 | 0 |" in table
+    assert f"| {FAR} | lsp_aig | 1 | 120.0 | 0 |" in table
+
+    csv_file = tmp_path / "results.csv"
+    csv_file.write_text("planner,seed,success,cost_m,map_revealed\n"
+                        "map_seeker,0,True,150.0,True\nmap_seeker,2,True,90.0,True\n")  # fmt: skip
+    scenario = str(ROOT / "scenarios" / "parallel.yaml")
+    assert main([str(csv_file), "--scenario", scenario]) == 0
+    out = capsys.readouterr().out
+    assert "1 of 2 seeds" in out and f"| {FAR} | map_seeker | 1 | 150.0 | 1 |" in out
+    # Bad input: one line, exit 2.
+    assert main([str(tmp_path / "none.csv"), "--scenario", scenario]) == 2
+    assert main([str(csv_file), "--scenario", str(ROOT / "scenarios" / "jint.yaml")]) == 2
+    csv_file.write_text("planner,seed,success,cost_m\nnaive,x,True,1.0\n")
+    assert main([str(csv_file), "--scenario", scenario]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and "cannot read" in err[0] and "environment.name" in err[1]
+    assert "field seed" in err[2]

@@ -1,0 +1,91 @@
+"""Parallel-Hallway results split by where the map room lies: the end of the top hallway
+nearer the start, or the farther one.
+
+``python -m lsp_aig_mj.eval.split RESULTS.csv [--scenario scenarios/parallel.yaml]``
+regenerates each seed's world from the scenario (worlds are pure functions of the
+seed) and prints, per group, each planner's mean cost and map-room entries. The
+Map-seeker walks to the nearer end first, so this split shows where it gains.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.config import ConfigError, load_scenario
+from lsp_aig_mj.eval.report import read_results_csv
+from lsp_aig_mj.planning.map_seeker import map_room_candidates
+from lsp_aig_mj.worlds import World, generate
+
+NEAR, FAR = "map room at the nearer end", "map room at the farther end"
+
+
+def map_room_at_nearer_end(world: World) -> bool:
+    """Whether the map room is the top hallway's end room nearer the start (straight line)."""
+    left, right = (np.asarray(p) for p in map_room_candidates(world))
+    start = np.asarray(world.start_xy_m, float)[:2]
+    nearer = "left" if np.hypot(*(start - left)) <= np.hypot(*(start - right)) else "right"
+    return world.info["map_room_end"] == nearer
+
+
+def split_table(rows: list[dict], near_by_seed: dict[int, bool]) -> str:
+    """Markdown: per group, planner, trials, mean cost (m) and map-room entries."""
+    groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for row in rows:
+        if str(row.get("success")) == "True":
+            group = NEAR if near_by_seed[int(row["seed"])] else FAR
+            groups[group, row["planner"]].append(row)
+    lines = ["| group | planner | trials | mean cost (m) | entered the map room |",
+             "| --- | --- | ---: | ---: | ---: |"]  # fmt: skip
+    planners = list(dict.fromkeys(row["planner"] for row in rows))
+    for group in (NEAR, FAR):
+        for planner in planners:
+            trials = groups.get((group, planner), [])
+            if not trials:
+                continue
+            cost = float(np.mean([float(r["cost_m"]) for r in trials]))
+            entered = sum(str(r.get("map_revealed")) == "True" for r in trials)
+            lines.append(f"| {group} | {planner} | {len(trials)} | {cost:.1f} | {entered} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = OneLineParser(prog="python -m lsp_aig_mj.eval.split", description=__doc__)
+    p.add_argument("results", help="an eval's results.csv")
+    p.add_argument(
+        "--scenario",
+        default="scenarios/parallel.yaml",
+        help="the scenario the trials ran (its environment makes the worlds)",
+    )
+    args = p.parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+        if scenario.environment.name != "parallel":
+            raise ConfigError(f"{args.scenario}: environment.name: expected parallel")
+        rows = read_results_csv(args.results)
+        if not rows or not {"planner", "seed", "cost_m"} <= set(rows[0]):
+            raise ConfigError(f"{args.results}: no rows with planner, seed and cost_m")
+        seeds = sorted({int(r["seed"]) for r in rows})
+    except OSError as err:
+        print(f"error: {args.results}: cannot read ({err.strerror})", file=sys.stderr)
+        return 2
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except ValueError:
+        print(f"error: {args.results}: field seed: not an integer in every row", file=sys.stderr)
+        return 2
+    params = scenario.environment.params
+    near = {s: map_room_at_nearer_end(generate("parallel", s, **params)) for s in seeds}
+    print(f"{Path(args.results)}: {sum(near.values())} of {len(seeds)} seeds have the map room "
+          "at the end nearer the start")  # fmt: skip
+    print(split_table(rows, near), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
