@@ -6,9 +6,10 @@ V_I -> eval of every planner on the evaluation seeds. Each step is the
 project's own command (printed before it runs), so any step can be rerun by
 hand; every step resumes, so a killed reproduction picks up where it stopped.
 
-Profiles: ``paper`` uses the paper's counts (REFERENCE: 200 training maps for
-J-Intersection and Ring-Office, 500 for Parallel-Hallway; 100 / 100 / 250
-evaluation maps), the scenario's V_I recipe (the first ``datagen.voi_maps``
+Profiles: ``paper`` uses the scenario files' full seed ranges: the paper's counts
+where REFERENCE gives them (200 training maps for Ring-Office, 500 for
+Parallel-Hallway; 100 / 100 / 250 evaluation maps; J-Intersection trains on
+600), the scenario's V_I recipe (the first ``datagen.voi_maps``
 training maps, every ``datagen.voi_every``-th replan) and the shipped training
 configs; ``quick`` uses a handful of seeds and a few hundred training steps, so
 it finishes in minutes (CI runs it at its smallest: ``--train-seeds 2
