@@ -121,10 +121,9 @@ def build_planner(scenario: Scenario, planner: str, world: World):
     if planner in LEARNED_PLANNERS:
         models = scenario.planner.models
         voi = models.get("voi") if planner == "lsp_aig" else None
-        extra = {"voi_scale": p.voi_scale} if planner == "lsp_aig" else {}
         return make_planner(planner, model_path=models["lsp"], voi_model_path=voi,
                             max_frontiers=p.max_frontiers, switch_margin_m=p.switch_margin_m,
-                            **extra, **common)  # fmt: skip
+                            voi_scale=p.voi_scale, **common)  # fmt: skip
     return make_planner(planner, **common)
 
 
