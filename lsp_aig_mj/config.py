@@ -147,6 +147,11 @@ class GraphConfig(_Strict):
     robot_offset_features: bool = Field(
         False, description="add each node's (dx, dy) from the robot, 10 m units (not in the paper)"
     )
+    position_features: bool = Field(
+        False,
+        description="add each node's world (x, y), 10 m units (not in the paper); with --labels "
+        "voi the V_I graphs get it on top of the base policy's graph",
+    )
 
 
 class DatagenConfig(_Strict):

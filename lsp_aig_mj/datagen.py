@@ -176,12 +176,24 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
     return samples
 
 
+def voi_graph(sc: Scenario, model_path: str) -> dict:
+    """How V_I graphs are built: as the base policy's model (its card's ``graph``), plus
+    position features when the scenario's ``datagen.graph.position_features`` asks."""
+    from lsp_aig_mj.learning.models import load_model
+
+    graph = dict(load_model(model_path)[1].get("graph", {}))
+    if sc.datagen.graph.position_features:
+        graph["position_features"] = True
+    return graph
+
+
 def _voi_samples(
     sc: Scenario, world, seed: int, trial_dir: Path, model_path: str | None, voi_every: int
 ) -> list[dict]:
     """LSP + V_I labels along a trial of the base LSP-GNN policy (kinematic mode)."""
     import torch
 
+    from lsp_aig_mj.learning.graph import graph_params
     from lsp_aig_mj.learning.voi import VoiLabeller, vi_node_array
     from lsp_aig_mj.planning.lsp_gnn import LspGnnPlanner
     from lsp_aig_mj.trial import TrialSpec, run_trial
@@ -192,7 +204,8 @@ def _voi_samples(
         inflation_m=p.inflation_m, min_frontier_size_m=p.min_frontier_size_m,
         switch_margin_m=p.switch_margin_m,
     )  # fmt: skip
-    labeller = VoiLabeller(world, planner, p.inflation_m, voi_every)
+    labeller = VoiLabeller(world, planner, p.inflation_m, voi_every,
+                           graph_params=graph_params(voi_graph(sc, model_path)))  # fmt: skip
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic",
                      on_replan=labeller.on_replan, planner_obj=planner)  # fmt: skip
     summary = run_trial(spec)
@@ -288,11 +301,10 @@ def run_datagen(
     }
     manifest["graph"] = scenario.datagen.graph.model_dump()
     if labels == "voi":
-        from lsp_aig_mj.learning.models import load_model
         from lsp_aig_mj.learning.voi import STEP_M
         from lsp_aig_mj.trial import file_sha256
 
-        manifest["graph"] = load_model(model_path)[1].get("graph", {})  # the base policy's
+        manifest["graph"] = voi_graph(scenario, model_path)
         manifest["model"] = {"file": str(model_path), "sha256": file_sha256(model_path)}
         manifest["voi_every"] = voi_every
         manifest["step_m"] = STEP_M
@@ -339,9 +351,9 @@ def _check_label_options(args: argparse.Namespace, out: Path, scenario: Scenario
             raise ConfigError(f"--out {out}: holds {before.get('labels', 'lsp')!r} data")
         from lsp_aig_mj.learning.graph import graph_params
 
-        if args.labels == "lsp" and graph_params(before.get("graph", {})) != graph_params(
-            scenario.datagen.graph.model_dump()
-        ):
+        wanted = (scenario.datagen.graph.model_dump() if args.labels == "lsp"
+                  else voi_graph(scenario, args.model))  # fmt: skip
+        if graph_params(before.get("graph", {})) != graph_params(wanted):
             raise ConfigError(f"--out {out}: graphs built with other datagen.graph settings "
                               f"({before.get('graph', {})}); use another --out")  # fmt: skip
         sha = before.get("model", {}).get("sha256")

@@ -50,6 +50,15 @@ worth depends on it: a hallway end beside the robot at the start of a trial
 (most of the trip still ahead, the detour short) and the same end seen from
 the far side of the map later. Not in the paper, off by default.
 
+With ``position_features`` two more follow, last: the node's position in the
+world frame, ``(x, y)`` in the same units. An environment's maps share one
+frame and one layout (Parallel-Hallway's hallways always span the same x), so
+the position says how far a hallway end, and the map room that may be there,
+lies beyond a frontier: what the Map-seeker knows by construction and the
+partial map alone does not show. Meant for the V_I network (its columns come
+last, so an LSP network without them reads the same graph's first columns).
+Not in the paper, off by default.
+
 How a model's graphs are built is part of the model: datagen records these
 parameters in its manifest, ``train`` copies them into the card (``graph``) and
 the planners build their graphs with them (:data:`GRAPH_PARAMS`).
@@ -94,6 +103,7 @@ GRAPH_PARAMS = {
     "subgoal_class_radius_cells": 0,
     "goal_offset_features": False,
     "robot_offset_features": False,
+    "position_features": False,
 }
 """The keyword parameters of :func:`build_graph` a dataset and its models share (defaults)."""
 
@@ -112,14 +122,25 @@ FEATURE_NEIGHBOURS = NUM_CLASSES
 FEATURE_IS_SUBGOAL = NUM_CLASSES + 1
 FEATURE_IS_GOAL = NUM_CLASSES + 2
 GOAL_OFFSET_SCALE_M = 10.0
-"""Unit of the goal and robot offset features (metres)."""
+"""Unit of the goal and robot offset and the position features (metres)."""
 
 
 def num_node_features(
-    goal_offset_features: bool = False, robot_offset_features: bool = False
+    goal_offset_features: bool = False,
+    robot_offset_features: bool = False,
+    position_features: bool = False,
 ) -> int:
     """Width of a node-feature row for these graph parameters."""
-    return NUM_NODE_FEATURES + 2 * int(goal_offset_features) + 2 * int(robot_offset_features)
+    extra = int(goal_offset_features) + int(robot_offset_features) + int(position_features)
+    return NUM_NODE_FEATURES + 2 * extra
+
+
+def params_width(params: dict) -> int:
+    """Width of a node-feature row for a full :data:`GRAPH_PARAMS`-style dict."""
+    return num_node_features(
+        params["goal_offset_features"], params["robot_offset_features"],
+        params["position_features"],
+    )  # fmt: skip
 
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
@@ -177,6 +198,7 @@ def build_graph(
     subgoal_class_radius_cells: int = 0,
     goal_offset_features: bool = False,
     robot_offset_features: bool = False,
+    position_features: bool = False,
     robot_xy_m=None,
     goal_distance: str = "geodesic",
     inflation_m: float = DEFAULT_INFLATION_M,
@@ -233,7 +255,8 @@ def build_graph(
         goal_len = np.where(np.isfinite(geo), geo, euclid)
 
     # Features.
-    x = np.zeros((N, num_node_features(goal_offset_features, robot_offset_features)), np.float32)
+    width = num_node_features(goal_offset_features, robot_offset_features, position_features)
+    x = np.zeros((N, width), np.float32)
     cls = _node_classes(
         partial_map, node_rc[:-1], V, int(class_radius_cells), int(subgoal_class_radius_cells)
     )
@@ -253,6 +276,9 @@ def build_graph(
     if robot_offset_features:
         robot_xy = np.asarray(robot_xy_m, dtype=float)[:2]
         x[:, col : col + 2] = (node_xy - robot_xy) / GOAL_OFFSET_SCALE_M
+        col += 2
+    if position_features:
+        x[:, col : col + 2] = node_xy / GOAL_OFFSET_SCALE_M
 
     src = [u for u, _, _ in edges] + list(others)
     dst = [v for _, v, _ in edges] + [goal_node] * (N - 1)

@@ -63,15 +63,21 @@ class LspGnnPlanner(Planner):
         self.model, self.card = load_model(model_path, kind="lsp")
         self.graph_params = _card_graph(model_path, self.card, self.model.arch.in_features)
         """How this model's graphs are built (learning.graph.GRAPH_PARAMS)."""
+        self.input_graph_params = self.graph_params
+        """How the planner builds its one graph per replan: the V_I model's, which may add
+        trailing position features the LSP model does not read."""
         self.voi_model = None
         if voi_model_path:
             self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
             voi_graph = _card_graph(voi_model_path, self.voi_card, self.voi_model.arch.in_features)
-            if voi_graph != self.graph_params:
+            if {**voi_graph, "position_features": self.graph_params["position_features"]} != (
+                self.graph_params
+            ) or (self.graph_params["position_features"] and not voi_graph["position_features"]):
                 raise ModelFileError(
                     f"{voi_model_path}: graph {voi_graph} differs from {model_path}'s "
                     f"{self.graph_params} (train it on V_I data of that base model)"
                 )
+            self.input_graph_params = voi_graph
         self.max_frontiers = int(max_frontiers)
         self.switch_margin_m = float(switch_margin_m)
         """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
@@ -95,13 +101,13 @@ class LspGnnPlanner(Planner):
 
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
-            robot_xy_m=robot_xy_m, planning_grid=planning_grid, **self.graph_params,
+            robot_xy_m=robot_xy_m, planning_grid=planning_grid, **self.input_graph_params,
         )  # fmt: skip
         x = torch.from_numpy(graph.x)
         ei = torch.from_numpy(graph.edge_index)
         ea = torch.from_numpy(graph.edge_attr)
         with torch.inference_mode():
-            out = self.model(x, ei, ea).numpy()
+            out = self.model(x[:, : self.model.arch.in_features], ei, ea).numpy()
             vi = self.voi_model(x, ei, ea).numpy()[:, 0] if self.voi_model is not None else None
         est = {}
         for f in frontiers:
@@ -212,14 +218,14 @@ class LspGnnPlanner(Planner):
 
 
 def _card_graph(path, card: dict, in_features: int) -> dict:
-    from lsp_aig_mj.learning.graph import graph_params, num_node_features
+    from lsp_aig_mj.learning.graph import graph_params, params_width
     from lsp_aig_mj.learning.models import ModelFileError
 
     try:
         params = graph_params(card.get("graph", {}))
     except (ValueError, TypeError) as err:
         raise ModelFileError(f"{path}: card field graph: {err}") from None
-    width = num_node_features(params["goal_offset_features"], params["robot_offset_features"])
+    width = params_width(params)
     if in_features != width:
         raise ModelFileError(
             f"{path}: card field architecture.in_features is {in_features}, "
