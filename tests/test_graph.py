@@ -202,6 +202,25 @@ def test_robot_offset_features_by_hand():
         build_graph(pm, fs, goal, robot_offset_features=True)
 
 
+def test_position_features_by_hand():
+    """Same corridor: the position columns come last (after both offsets) and hold each
+    node's world (x, y) in 10 m units; the vertex at cell (3, 1) is at (0.6, 1.4) m."""
+    pm = corridor_map()
+    fs = FrontierTracker().update(detect_frontiers(pm.occupancy, RES))
+    goal, robot = cell_to_xy((3, 28), RES), cell_to_xy((3, 10), RES)
+    kw = dict(node_spacing_cells=6, inflation_m=0.0, goal_offset_features=True,
+              robot_offset_features=True, robot_xy_m=robot)  # fmt: skip
+    offsets = build_graph(pm, fs, goal, **kw)
+    g = build_graph(pm, fs, goal, position_features=True, **kw)
+    assert g.x.shape == (6, num_node_features(True, True, True)) == (6, 13)
+    np.testing.assert_array_equal(g.x[:, :11], offsets.x)  # a narrower network reads these
+    assert g.x[node_at(g, (3, 1)), 11:].tolist() == pytest.approx([0.06, 0.14])
+    assert g.x[g.goal_node, 11:].tolist() == pytest.approx([28.5 * RES / 10, 3.5 * RES / 10])
+    alone = build_graph(pm, fs, goal, node_spacing_cells=6, inflation_m=0.0,
+                        position_features=True)  # fmt: skip
+    np.testing.assert_array_equal(alone.x[:, 7:], g.x[:, 11:])
+
+
 def test_graph_params_fill_defaults_and_refuse_unknown_keys():
     from lsp_aig_mj.learning.graph import GRAPH_PARAMS, graph_params
 

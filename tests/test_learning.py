@@ -228,6 +228,7 @@ def test_train_writes_model_and_card(model_file, dataset) -> None:
         "subgoal_class_radius_cells": 12,
         "goal_offset_features": False,
         "robot_offset_features": False,
+        "position_features": False,
     }
     assert card["architecture"] == {
         "kind": "lsp",
@@ -499,3 +500,50 @@ def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
     assert summary["success"] and not switching
     naive, summary = at_the_cut(1.0)
     assert summary["success"] and naive
+
+
+def test_lsp_aig_reads_position_features_for_v_i_only(model_file, tmp_path) -> None:
+    """A V_I network on the base policy's graph plus position features: LSP-AIG builds the
+    wider graph once, the LSP network reads its first columns (P_S, R_S, R_E as LSP-GNN's
+    own) and the V_I network all of them; a V_I graph differing otherwise is refused."""
+    from lsp_aig_mj.learning.graph import graph_params, num_node_features
+    from lsp_aig_mj.learning.models import save_model
+    from lsp_aig_mj.mapping import PartialMap
+    from lsp_aig_mj.planning.lsp_gnn import LspAigPlanner, LspGnnPlanner
+
+    _, card = load_model(model_file, kind="lsp")
+    base = graph_params(card["graph"])
+    torch.manual_seed(0)
+    voi = tmp_path / "voi.pt"
+    width = num_node_features(base["goal_offset_features"], base["robot_offset_features"], True)
+    save_model(SubgoalGNN(Architecture(kind="voi", in_features=width)), voi,
+               {"kind": "voi", "graph": {**card["graph"], "position_features": True}})  # fmt: skip
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 20:40] = 0
+    pmap.occupancy[11, 20:40] = pmap.occupancy[18, 20:40] = 1
+    robot, goal = np.array([12.0, 6.0]), np.array([12.0, 11.0])
+    aig, gnn = LspAigPlanner(str(model_file), str(voi)), LspGnnPlanner(str(model_file))
+    assert aig.input_graph_params["position_features"] and not aig.graph_params["position_features"]
+    for planner in (aig, gnn):
+        planner.reset()
+        assert planner.plan(pmap, robot, goal).ok
+    assert len(aig.estimates) == 2 and aig.estimates.keys() == gnn.estimates.keys()
+    for fid, e in gnn.estimates.items():
+        assert all(aig.estimates[fid][k] == pytest.approx(e[k], abs=1e-5) for k in e)
+    # The same corridor 8 m further east: the same LSP estimates, another V_I.
+    here = {k: dict(v) for k, v in aig.estimates.items()}
+    shifted = PartialMap((30, 80))
+    shifted.occupancy[:, 20:] = pmap.occupancy
+    aig.reset()
+    aig.plan(shifted, robot + [8.0, 0.0], goal + [8.0, 0.0])
+    there = sorted(aig.estimates.values(), key=lambda e: e["R_E"])
+    here = sorted(here.values(), key=lambda e: e["R_E"])
+    for a, b in zip(here, there, strict=True):
+        assert all(a[k] == pytest.approx(b[k], abs=1e-4) for k in ("P_S", "R_S", "R_E"))
+        assert a["V_I"] != pytest.approx(b["V_I"], abs=1e-3)
+    # Position features on the LSP side only, or any other difference: refused.
+    other = {**card["graph"], "subgoal_class_radius_cells": 3, "position_features": True}
+    save_model(SubgoalGNN(Architecture(kind="voi", in_features=width)), voi,
+               {"kind": "voi", "graph": other})  # fmt: skip
+    with pytest.raises(ModelFileError, match="graph .* differs"):
+        LspAigPlanner(str(model_file), str(voi))
