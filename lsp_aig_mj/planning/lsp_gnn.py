@@ -70,9 +70,8 @@ class LspGnnPlanner(Planner):
         if voi_model_path:
             self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
             voi_graph = _card_graph(voi_model_path, self.voi_card, self.voi_model.arch.in_features)
-            if {**voi_graph, "position_features": self.graph_params["position_features"]} != (
-                self.graph_params
-            ) or (self.graph_params["position_features"] and not voi_graph["position_features"]):
+            lsp = self.graph_params  # the same graph, or it plus position features (last)
+            if voi_graph not in (lsp, {**lsp, "position_features": True}):
                 raise ModelFileError(
                     f"{voi_model_path}: graph {voi_graph} differs from {model_path}'s "
                     f"{self.graph_params} (train it on V_I data of that base model)"
