@@ -1,5 +1,5 @@
-# LSP-GNN for parallel with goal-offset and world-position node features (not in the
-# paper; README, Results):
+# EXPERIMENT, not shipped (README, Results: position features made the LSP network worse).
+# LSP-GNN for parallel with goal-offset and world-position node features (not in the paper):
 #   python -m lsp_aig_mj.train scenarios/train/parallel_lsp_position.yaml
 # Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
 #   --set datagen.graph.goal_offset_features=true --set datagen.graph.position_features=true
@@ -7,7 +7,7 @@
 environment: parallel
 kind: lsp
 data: data/parallel/lsp_position
-out: models/parallel/lsp_gnn_position.pt
+out: logs/experiments/parallel_position/lsp_gnn_position.pt
 steps: 10000
 batch_size: 8
 lr: 0.001

@@ -1,9 +1,9 @@
-# V_I network for LSP-AIG on parallel, goal-offset and world-position graphs (not in the
-# paper; README, Results):
+# V_I network for LSP-AIG on parallel: the base policy's goal-offset graphs plus each
+# node's world position (the LSP network does not read them; not in the paper; README, Results):
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi_position.yaml
-# Data (needs the base policy models/parallel/lsp_gnn_position.pt, whose graph it copies):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn_position.pt
-#   --seeds 0:120 --voi-every 5 --workers 2 --out data/parallel/voi_position
+# Data (needs the base policy models/parallel/lsp_gnn_offset.pt):
+#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi --model models/parallel/lsp_gnn_offset.pt
+#   --seeds 0:120 --voi-every 5 --workers 2 --set datagen.graph.position_features=true --out data/parallel/voi_position
 environment: parallel
 kind: voi
 data: data/parallel/voi_position
