@@ -305,3 +305,24 @@ def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and "cannot read" in err[0] and "environment.name" in err[1]
     assert "field seed" in err[2]
+
+
+def test_first_choice_on_a_map_with_the_map_room_in_view(capsys) -> None:
+    """``eval.first_choice``: seed 20000 starts 4.5 m from the map room (blue in view at the
+    first replan), so LSP-AIG's frontier towards it has a V_I above its R_E, the best Q,
+    and is chosen; seed 0's map room is at the farther end, so it is skipped."""
+    from lsp_aig_mj.config import load_scenario
+    from lsp_aig_mj.eval.first_choice import first_choice, main
+
+    sc = load_scenario(ROOT / "scenarios" / "parallel.yaml", overrides=["logging.enabled=false"])
+    assert first_choice(sc, 0) is None
+    c = first_choice(sc, 20000)
+    assert c is not None and c.chosen and c.q_m == c.best_q_m
+    assert c.start_to_map_room_m == pytest.approx(4.5, abs=0.1)
+    assert c.v_i_m > c.r_e_m and c.voi_credit_m == pytest.approx((1 - c.prob_success) * c.v_i_m)
+    assert main(["--seeds", "20000:20001"]) == 0
+    out = capsys.readouterr().out
+    assert "| 20000 | 4.5 |" in out and "chosen on 1" in out
+    assert main(["--seeds", "5:2"]) == 2
+    assert main(["--seeds", "0:1", "--scenario", str(ROOT / "scenarios" / "jint.yaml")]) == 2
+    assert "expected parallel" in capsys.readouterr().err
