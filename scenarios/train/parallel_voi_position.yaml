@@ -1,3 +1,4 @@
+# EXPERIMENT, not shipped (README, Results: world-position features for V_I did not help).
 # V_I network for LSP-AIG on parallel: the base policy's goal-offset graphs plus each
 # node's world position (the LSP network does not read them; not in the paper; README, Results):
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi_position.yaml
@@ -7,7 +8,7 @@
 environment: parallel
 kind: voi
 data: data/parallel/voi_position
-out: models/parallel/voi_position.pt
+out: logs/experiments/parallel_position/voi_position.pt
 steps: 8000
 vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
 batch_size: 8
