@@ -94,6 +94,11 @@ class PlanningConfig(_Strict):
     voi_scale: float = Field(
         1.0, ge=0, description="LSP-AIG uses this times the V_I network's output (1: the paper)"
     )
+    ps_prior_correction: bool = Field(
+        False,
+        description="learned planners undo the class weighting of P_S's training loss: logit "
+        "- log(pos_weight of the model card); off: the network's P_S as in the paper",
+    )
 
 
 class PlannerConfig(_Strict):

@@ -123,7 +123,8 @@ def build_planner(scenario: Scenario, planner: str, world: World):
         voi = models.get("voi") if planner == "lsp_aig" else None
         return make_planner(planner, model_path=models["lsp"], voi_model_path=voi,
                             max_frontiers=p.max_frontiers, switch_margin_m=p.switch_margin_m,
-                            voi_scale=p.voi_scale, **common)  # fmt: skip
+                            voi_scale=p.voi_scale, ps_prior_correction=p.ps_prior_correction,
+                            **common)  # fmt: skip
     return make_planner(planner, **common)
 
 

@@ -45,7 +45,7 @@ OUTCOME_IRRELEVANT = ("seeds", "logging", "render", "planner.name", "datagen")
 
 ``datagen`` only feeds training; a planner builds its graphs as its model card says."""
 
-ADDED_FIELDS = {"planning.voi_scale": 1.0}
+ADDED_FIELDS = {"planning.voi_scale": 1.0, "planning.ps_prior_correction": False}
 """Outcome fields added after records were first written, with the value every trial had
 before them: a record without such a field still matches a scenario at that value."""
 

@@ -50,6 +50,7 @@ class LspGnnPlanner(Planner):
         max_frontiers: int = 8,
         switch_margin_m: float = 0.0,
         voi_scale: float = 1.0,
+        ps_prior_correction: bool = False,
         **params,
     ):
         super().__init__(**params)
@@ -82,6 +83,14 @@ class LspGnnPlanner(Planner):
         """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
         self.voi_scale = float(voi_scale)
         """V_I = this times the V_I network's output (1.0: the paper's Eq. 3 as trained)."""
+        self.ps_logit_offset = 0.0
+        """Added to the P_S logit: ``-log(pos_weight)`` with ``ps_prior_correction``."""
+        if ps_prior_correction:
+            weight = self.card.get("metrics", {}).get("pos_weight")
+            if not isinstance(weight, int | float) or weight <= 0:
+                raise ModelFileError(f"{model_path}: card field metrics.pos_weight: needed by "
+                                     f"planning.ps_prior_correction, got {weight!r}")  # fmt: skip
+            self.ps_logit_offset = -float(np.log(weight))
         self._last_choice: int | None = None
         self.estimates: dict[int, dict[str, float]] = {}
 
@@ -114,7 +123,7 @@ class LspGnnPlanner(Planner):
             if node is None:
                 continue
             e = {
-                "P_S": float(1.0 / (1.0 + np.exp(-out[node, 0]))),
+                "P_S": float(1.0 / (1.0 + np.exp(-(out[node, 0] + self.ps_logit_offset)))),
                 "R_S": float(out[node, 1]),
                 "R_E": float(out[node, 2]),
             }
