@@ -547,3 +547,45 @@ def test_lsp_aig_reads_position_features_for_v_i_only(model_file, tmp_path) -> N
                {"kind": "voi", "graph": other})  # fmt: skip
     with pytest.raises(ModelFileError, match="graph .* differs"):
         LspAigPlanner(str(model_file), str(voi))
+
+
+def test_ps_prior_correction_shifts_the_logit_by_log_pos_weight(model_file, tmp_path) -> None:
+    """``planning.ps_prior_correction`` reaches the planner from the scenario and moves each
+    P_S logit by -log(pos_weight) of the card (R_S, R_E unchanged); a card without
+    pos_weight is refused by field."""
+    from lsp_aig_mj.config import load_scenario
+    from lsp_aig_mj.learning.models import save_model
+    from lsp_aig_mj.mapping import PartialMap
+    from lsp_aig_mj.trial import build_planner
+
+    weight = load_model(model_file, kind="lsp")[1]["metrics"]["pos_weight"]
+    assert weight > 1
+    pmap = PartialMap((30, 60))
+    pmap.occupancy[12:18, 20:40] = 0
+    pmap.occupancy[11, 20:40] = pmap.occupancy[18, 20:40] = 1
+    robot, goal = np.array([12.0, 6.0]), np.array([12.0, 11.0])
+    estimates = {}
+    for on in (False, True):
+        sc = load_scenario(JINT, overrides=[
+            "planner.name=lsp_gnn", f"planner.models.lsp={model_file}",
+            f"planning.ps_prior_correction={str(on).lower()}"])  # fmt: skip
+        planner = build_planner(sc, "lsp_gnn", _Res(0.4))
+        planner.reset()
+        planner.plan(pmap, robot, goal)
+        estimates[on] = planner.estimates
+    assert len(estimates[False]) == 2
+
+    def logit(p: float) -> float:
+        return float(np.log(p / (1 - p)))
+
+    for fid, e in estimates[False].items():
+        c = estimates[True][fid]
+        assert logit(c["P_S"]) == pytest.approx(logit(e["P_S"]) - np.log(weight), abs=1e-4)
+        assert (c["R_S"], c["R_E"]) == (e["R_S"], e["R_E"])
+    bare = tmp_path / "bare.pt"
+    save_model(SubgoalGNN(Architecture(kind="lsp")), bare, {"kind": "lsp", "graph": {}})
+    from lsp_aig_mj.planning.lsp_gnn import LspGnnPlanner
+
+    LspGnnPlanner(str(bare))  # fine without the correction
+    with pytest.raises(ModelFileError, match="metrics.pos_weight"):
+        LspGnnPlanner(str(bare), ps_prior_correction=True)
