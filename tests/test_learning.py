@@ -589,3 +589,23 @@ def test_ps_prior_correction_shifts_the_logit_by_log_pos_weight(model_file, tmp_
     LspGnnPlanner(str(bare))  # fine without the correction
     with pytest.raises(ModelFileError, match="metrics.pos_weight"):
         LspGnnPlanner(str(bare), ps_prior_correction=True)
+
+
+def test_ps_calibration_by_hand(dataset, model_file) -> None:
+    """Logits all 0 (P_S 0.5) with 1 success in 4: NLL ln 2, and the NLL-best offset is
+    log(1/3) (the success odds); ``bench ps`` on real graphs bins every subgoal once."""
+    from lsp_aig_mj.bench.__main__ import main as bench_main
+    from lsp_aig_mj.bench.ps_bench import bench_ps, calibration
+
+    c = calibration(np.zeros(4), np.array([1.0, 0.0, 0.0, 0.0]))
+    assert c["nll"] == pytest.approx(np.log(2), abs=1e-4)
+    assert c["best_logit_offset"] == pytest.approx(np.log(1 / 3), abs=0.006)
+    assert c["pred_0.3_0.5"] == {"n": 0} and c["pred_0.5_0.7"]["success_rate"] == 0.25
+    figures = bench_ps(str(model_file), str(dataset), [0, 1])
+    bins = [v["n"] for k, v in figures.items() if k.startswith("pred_")]
+    assert sum(bins) == figures["subgoals"] > 0
+    assert figures["nll_at_best_offset"] <= figures["nll"]
+    weight = load_model(model_file)[1]["metrics"]["pos_weight"]
+    assert figures["minus_log_pos_weight"] == pytest.approx(-np.log(weight), abs=1e-3)
+    assert bench_main(["ps", "--scenario", str(JINT), "--model", str(model_file),
+                       "--data", str(dataset / "none")]) == 2  # fmt: skip

@@ -1,6 +1,6 @@
-"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval,cue,voi} [--json]``: figures measured
-in one run (speed; ``cue``: whether the base network reads the colour cue; ``voi``: the V_I
-network against its labels on held-out maps)."""
+"""``python -m lsp_aig_mj.bench {sim,planner,datagen,eval,cue,voi,ps} [--json]``: figures
+measured in one run (speed; ``cue``: whether the base network reads the colour cue; ``voi``:
+the V_I network against its labels on held-out maps; ``ps``: P_S calibration there)."""
 
 from __future__ import annotations
 
@@ -40,7 +40,12 @@ def main(argv: list[str] | None = None) -> int:
     p_voi.add_argument("--model", default=None, help="V_I model (default: the scenario's)")
     p_voi.add_argument("--data", required=True, help="a V_I datagen folder")
     p_voi.add_argument("--seeds", default=None, help="A:B (default: the model's val maps)")
-    for p in (p_sim, p_plan, p_data, p_eval, p_cue, p_voi):
+    p_ps = sub.add_parser("ps", help="P_S calibration of an LSP network on held-out maps")
+    p_ps.add_argument("--scenario", default="scenarios/parallel.yaml")
+    p_ps.add_argument("--model", default=None, help="LSP model (default: the scenario's)")
+    p_ps.add_argument("--data", required=True, help="a datagen folder (LSP or V_I labels)")
+    p_ps.add_argument("--seeds", default=None, help="A:B (default: the model's val maps)")
+    for p in (p_sim, p_plan, p_data, p_eval, p_cue, p_voi, p_ps):
         p.add_argument("--json", action="store_true", help="print the figures as JSON")
         p.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
     args = parser.parse_args(argv)
@@ -92,6 +97,21 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         try:
             figures = bench_voi(scenario, model, args.data, seeds)
+        except (OSError, ValueError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+    elif args.what == "ps":
+        from lsp_aig_mj.bench.ps_bench import bench_ps
+        from lsp_aig_mj.datagen import parse_seed_range
+
+        try:
+            seeds = list(parse_seed_range(args.seeds)) if args.seeds else None
+            model = args.model or scenario.planner.models["lsp"]
+        except (ConfigError, KeyError) as err:
+            print(f"error: {args.scenario}: planner.models.lsp or --seeds: {err}", file=sys.stderr)
+            return 2
+        try:
+            figures = bench_ps(model, args.data, seeds)
         except (OSError, ValueError) as err:
             print(f"error: {err}", file=sys.stderr)
             return 2
