@@ -85,33 +85,24 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: {args.scenario}: environment.name: no colour cue", file=sys.stderr)
             return 2
         figures = bench_cue(scenario, model, seeds)
-    elif args.what == "voi":
+    elif args.what in ("voi", "ps"):  # a network against its labels on a datagen folder
+        from lsp_aig_mj.bench.ps_bench import bench_ps
         from lsp_aig_mj.bench.voi_bench import bench_voi
         from lsp_aig_mj.datagen import parse_seed_range
 
+        kind = "voi" if args.what == "voi" else "lsp"
         try:
             seeds = list(parse_seed_range(args.seeds)) if args.seeds else None
-            model = args.model or scenario.planner.models["voi"]
+            model = args.model or scenario.planner.models[kind]
         except (ConfigError, KeyError) as err:
-            print(f"error: {args.scenario}: planner.models.voi or --seeds: {err}", file=sys.stderr)
+            print(f"error: {args.scenario}: planner.models.{kind} or --seeds: {err}",
+                  file=sys.stderr)  # fmt: skip
             return 2
         try:
-            figures = bench_voi(scenario, model, args.data, seeds)
-        except (OSError, ValueError) as err:
-            print(f"error: {err}", file=sys.stderr)
-            return 2
-    elif args.what == "ps":
-        from lsp_aig_mj.bench.ps_bench import bench_ps
-        from lsp_aig_mj.datagen import parse_seed_range
-
-        try:
-            seeds = list(parse_seed_range(args.seeds)) if args.seeds else None
-            model = args.model or scenario.planner.models["lsp"]
-        except (ConfigError, KeyError) as err:
-            print(f"error: {args.scenario}: planner.models.lsp or --seeds: {err}", file=sys.stderr)
-            return 2
-        try:
-            figures = bench_ps(model, args.data, seeds)
+            if args.what == "voi":
+                figures = bench_voi(scenario, model, args.data, seeds)
+            else:
+                figures = bench_ps(model, args.data, seeds)
         except (OSError, ValueError) as err:
             print(f"error: {err}", file=sys.stderr)
             return 2
