@@ -176,12 +176,10 @@ def _lsp_samples(sc: Scenario, world, seed: int, trial_dir: Path) -> list[dict]:
     return samples
 
 
-def voi_graph(sc: Scenario, model_path: str) -> dict:
+def voi_graph(sc: Scenario, base_card: dict) -> dict:
     """How V_I graphs are built: as the base policy's model (its card's ``graph``), plus
     position features when the scenario's ``datagen.graph.position_features`` asks."""
-    from lsp_aig_mj.learning.models import load_model
-
-    graph = dict(load_model(model_path)[1].get("graph", {}))
+    graph = dict(base_card.get("graph", {}))
     if sc.datagen.graph.position_features:
         graph["position_features"] = True
     return graph
@@ -205,7 +203,7 @@ def _voi_samples(
         switch_margin_m=p.switch_margin_m,
     )  # fmt: skip
     labeller = VoiLabeller(world, planner, p.inflation_m, voi_every,
-                           graph_params=graph_params(voi_graph(sc, model_path)))  # fmt: skip
+                           graph_params=graph_params(voi_graph(sc, planner.card)))  # fmt: skip
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic",
                      on_replan=labeller.on_replan, planner_obj=planner)  # fmt: skip
     summary = run_trial(spec)
@@ -301,10 +299,11 @@ def run_datagen(
     }
     manifest["graph"] = scenario.datagen.graph.model_dump()
     if labels == "voi":
+        from lsp_aig_mj.learning.models import load_model
         from lsp_aig_mj.learning.voi import STEP_M
         from lsp_aig_mj.trial import file_sha256
 
-        manifest["graph"] = voi_graph(scenario, model_path)
+        manifest["graph"] = voi_graph(scenario, load_model(model_path)[1])
         manifest["model"] = {"file": str(model_path), "sha256": file_sha256(model_path)}
         manifest["voi_every"] = voi_every
         manifest["step_m"] = STEP_M
@@ -352,7 +351,7 @@ def _check_label_options(args: argparse.Namespace, out: Path, scenario: Scenario
         from lsp_aig_mj.learning.graph import graph_params
 
         wanted = (scenario.datagen.graph.model_dump() if args.labels == "lsp"
-                  else voi_graph(scenario, args.model))  # fmt: skip
+                  else voi_graph(scenario, load_model(args.model)[1]))  # fmt: skip
         if graph_params(before.get("graph", {})) != graph_params(wanted):
             raise ConfigError(f"--out {out}: graphs built with other datagen.graph settings "
                               f"({before.get('graph', {})}); use another --out")  # fmt: skip
