@@ -286,8 +286,8 @@ def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
                                ("lsp_aig", 3, 999.0, "False")]]  # fmt: skip
     rows[-1]["success"] = "False"  # a failed trial has no cost to average
     table = split_table(rows, {0: False, 2: True, 3: True})
-    assert f"| {NEAR} | map_seeker | 1 | 90.0 | 1 |" in table
-    assert f"| {NEAR} | lsp_aig | 1 | 130.0 | 0 |" in table
+    assert f"| {NEAR} | map_seeker | 1 | 90.0 | 1 | 90.0 / - |" in table
+    assert f"| {NEAR} | lsp_aig | 1 | 130.0 | 0 | - / 130.0 |" in table
     assert f"| {FAR} | lsp_aig | 1 | 120.0 | 0 |" in table
 
     csv_file = tmp_path / "results.csv"

@@ -3,8 +3,9 @@ nearer the start, or the farther one.
 
 ``python -m lsp_aig_mj.eval.split RESULTS.csv [--scenario scenarios/parallel.yaml]``
 regenerates each seed's world from the scenario (worlds are pure functions of the
-seed) and prints, per group, each planner's mean cost and map-room entries. The
-Map-seeker walks to the nearer end first, so this split shows where it gains.
+seed) and prints, per group, each planner's mean cost and map-room entries, and its
+mean cost with and without entering the map room. The Map-seeker walks to the
+nearer end first, so this split shows where it gains.
 """
 
 from __future__ import annotations
@@ -32,24 +33,34 @@ def map_room_at_nearer_end(world: World) -> bool:
     return world.info["map_room_end"] == nearer
 
 
+def _mean_cost(trials: list[dict]) -> str:
+    return f"{np.mean([float(r['cost_m']) for r in trials]):.1f}" if trials else "-"
+
+
 def split_table(rows: list[dict], near_by_seed: dict[int, bool]) -> str:
-    """Markdown: per group, planner, trials, mean cost (m) and map-room entries."""
+    """Markdown: per group, planner, trials, mean cost (m), map-room entries, and the
+    mean cost of the trials that entered the map room and of those that did not."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for row in rows:
         if str(row.get("success")) == "True":
             group = NEAR if near_by_seed[int(row["seed"])] else FAR
             groups[group, row["planner"]].append(row)
-    lines = ["| group | planner | trials | mean cost (m) | entered the map room |",
-             "| --- | --- | ---: | ---: | ---: |"]  # fmt: skip
+    lines = ["| group | planner | trials | mean cost (m) | entered the map room "
+             "| mean cost, entered / not (m) |",
+             "| --- | --- | ---: | ---: | ---: | ---: |"]  # fmt: skip
     planners = list(dict.fromkeys(row["planner"] for row in rows))
     for group in (NEAR, FAR):
         for planner in planners:
             trials = groups.get((group, planner), [])
             if not trials:
                 continue
-            cost = float(np.mean([float(r["cost_m"]) for r in trials]))
-            entered = sum(str(r.get("map_revealed")) == "True" for r in trials)
-            lines.append(f"| {group} | {planner} | {len(trials)} | {cost:.1f} | {entered} |")
+            cost = _mean_cost(trials)
+            entered = [r for r in trials if str(r.get("map_revealed")) == "True"]
+            others = [r for r in trials if r not in entered]
+            lines.append(
+                f"| {group} | {planner} | {len(trials)} | {cost} | {len(entered)} "
+                f"| {_mean_cost(entered)} / {_mean_cost(others)} |"
+            )
     return "\n".join(lines) + "\n"
 
 
