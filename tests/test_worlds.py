@@ -231,6 +231,29 @@ def test_parallel_rooms_hide_their_far_side_behind_a_block(worlds) -> None:
             assert all(room.row0 != h.row1 + 1 for h in halls)
 
 
+def test_parallel_block_margin_parameter() -> None:
+    """``block_margin_cells`` sets the free ring; 10 leaves no block, so a doorway shows
+    most of a dead end; the layout (rooms, doors, start, goal) does not change."""
+    base = generate("parallel", 3)
+    for margin, core_cells in ((9, 2 * 10), (10, 0)):
+        w = generate("parallel", 3, block_margin_cells=margin)
+        assert (w.start_rc, w.goal_rc, w.info["doors"]) == (
+            base.start_rc,
+            base.goal_rc,
+            base.info["doors"],
+        )
+        for room in w.rooms_of("dead_end"):
+            if room.row1 - room.row0 != 20:
+                continue  # hallway-end rooms lie across the hallway
+            inside = w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
+            assert inside.sum() == core_cells, (margin, room)
+            assert inside.sum() < base.occupancy[room.row0 : room.row1, room.col0 : room.col1].sum()
+    with pytest.raises(ValueError, match="block_margin_cells"):
+        generate("parallel", 3, block_margin_cells=0)
+    with pytest.raises(ValueError, match="block_margin_cells"):
+        generate("parallel", 3, block_margin_cells=7.5)
+
+
 def _door_of(door, room) -> bool:
     r0, c0, r1, c1 = door
     return (r0 == room.row0 - 1 or r0 == room.row1) and room.col0 <= c0 and c1 <= room.col1

@@ -25,8 +25,9 @@ ENVIRONMENTS = tuple(_GENERATORS)
 
 PARAMS = ("inflation_m", "max_attempts")
 """Keyword parameters every generator accepts."""
-ENV_PARAMS = {"parallel": ("start",)}
-"""Extra parameters of one environment (``start``: ``any`` or ``near_goal``)."""
+ENV_PARAMS = {"parallel": ("start", "block_margin_cells")}
+"""Extra parameters of one environment (``start``: ``any`` or ``near_goal``;
+``block_margin_cells``: the free ring round each red room's view block)."""
 
 
 def generate(env: str, seed: int, **params) -> World:

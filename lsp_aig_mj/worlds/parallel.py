@@ -57,7 +57,11 @@ GOAL_MIN_COL = 140  # near_goal mode only
 MIN_PATH_CELLS = 220
 START_TRIES = 12
 BLOCK_MARGIN_CELLS = 7
-"""Free ring kept inside a room's walls; the rest of a red room is a block (lab: add_blocks)."""
+"""Free ring kept inside a room's walls; the rest of a red room is a block (lab: add_blocks).
+
+A margin of ``ROOM_DEEP_CELLS // 2`` (10) or more leaves no block: the doorway then
+shows whether a room has a second door. The ``block_margin_cells`` parameter sets it
+per scenario (``environment.params``) to study how much the map room is worth."""
 
 
 START_MODES = ("any", "near_goal")
@@ -69,16 +73,27 @@ def generate(
     inflation_m: float = DEFAULT_INFLATION_M,
     max_attempts: int = 8,
     start: str = "any",
+    block_margin_cells: int = BLOCK_MARGIN_CELLS,
 ) -> World:
     """The Parallel-Hallway map of ``seed`` (checked; see the module docstring).
 
     ``start="near_goal"`` is the paper's check: the start lies in the hallway next
     to the goal's (bottom and middle hallways, away from the map room's), where
-    going for the map room does not pay.
+    going for the map room does not pay. ``block_margin_cells``: see
+    :data:`BLOCK_MARGIN_CELLS`.
     """
     if start not in START_MODES:
         raise ValueError(f"parallel start {start!r}: expected one of {', '.join(START_MODES)}")
-    return with_retries(ENV, seed, lambda rng: _build(seed, rng, inflation_m, start), max_attempts)
+    if isinstance(block_margin_cells, bool) or not isinstance(block_margin_cells, int):
+        raise ValueError(f"parallel block_margin_cells {block_margin_cells!r}: expected an integer")
+    if block_margin_cells < 1:
+        raise ValueError(f"parallel block_margin_cells {block_margin_cells}: expected >= 1")
+    return with_retries(
+        ENV,
+        seed,
+        lambda rng: _build(seed, rng, inflation_m, start, block_margin_cells),
+        max_attempts,
+    )
 
 
 def hallway_rows(rng: np.random.Generator) -> list[int]:
@@ -94,7 +109,9 @@ def hallway_rows(rng: np.random.Generator) -> list[int]:
     return rows
 
 
-def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) -> World:
+def _build(
+    seed: int, rng: np.random.Generator, inflation_m: float, start: str, block_margin_cells: int
+) -> World:
     canvas = Canvas.blank(SHAPE_CELLS)
     rows = hallway_rows(rng)
     c0, c1 = HALLWAY_COLS
@@ -109,7 +126,7 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float, start: str) 
             is_map = i == 0 and end == map_end
             room = _end_room(canvas, rng, hall, end, is_map)
             map_room = room if is_map else map_room
-    _add_blocks(canvas)
+    _add_blocks(canvas, block_margin_cells)
 
     flip = canvas.flip_rows()
     map_room, hallways = flip(map_room), [flip(h) for h in hallways][::-1]
@@ -174,9 +191,9 @@ def _band(canvas: Canvas, rng: np.random.Generator, upper: Room, lower: Room) ->
         canvas.door((wall_row, d0, wall_row + 1, d1), RED)
 
 
-def _add_blocks(canvas: Canvas) -> None:
+def _add_blocks(canvas: Canvas, margin_cells: int) -> None:
     """Fill the middle of every red room (dead end or passage) with wall."""
-    m = BLOCK_MARGIN_CELLS
+    m = margin_cells
     for room in canvas.rooms:
         if room.kind in ("dead_end", "passage"):
             r0, c0, r1, c1 = room.row0 + m, room.col0 + m, room.row1 - m, room.col1 - m
