@@ -248,6 +248,11 @@ def test_parallel_block_margin_parameter() -> None:
             inside = w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
             assert inside.sum() == core_cells, (margin, room)
             assert inside.sum() < base.occupancy[room.row0 : room.row1, room.col0 : room.col1].sum()
+            if margin == 10:  # from the middle of its door a dead end is all but seen whole
+                door = [d for d in w.info["doors"] if _door_of(d, room)][0]
+                origin = (door[0], (door[1] + door[3]) // 2)
+                free = np.argwhere(~inside) + [room.row0, room.col0]
+                assert visible(w.occupancy, origin, free, 30.0).mean() > 0.85, room
     with pytest.raises(ValueError, match="block_margin_cells"):
         generate("parallel", 3, block_margin_cells=0)
     with pytest.raises(ValueError, match="block_margin_cells"):
