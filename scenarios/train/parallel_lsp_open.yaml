@@ -1,13 +1,13 @@
-# EXPERIMENT, not shipped (README, Results: the view blocks and the map room's worth).
 # LSP-GNN for Parallel-Hallway without view blocks in the red rooms
-# (environment.params.block_margin_cells=10), otherwise as parallel_lsp_offset.yaml:
+# (environment.params.block_margin_cells=10; README, Results), otherwise as
+# parallel_lsp_offset.yaml:
 #   python -m lsp_aig_mj.train scenarios/train/parallel_lsp_open.yaml
 # Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
 #   --set environment.params.block_margin_cells=10 --out data/parallel_open/lsp
 environment: parallel
 kind: lsp
 data: data/parallel_open/lsp
-out: logs/experiments/parallel_open/lsp_gnn.pt
+out: models/parallel/lsp_gnn_open.pt
 steps: 10000
 batch_size: 8
 lr: 0.001
