@@ -28,6 +28,17 @@ class _Strict(BaseModel):
 class EnvironmentConfig(_Strict):
     name: Literal["jint", "ring", "parallel"]
     params: dict[str, float | int | str | bool] = Field(default_factory=dict)
+    """Keyword parameters of the world generator (``worlds.generate``), checked here."""
+
+    @model_validator(mode="after")
+    def _check_params(self) -> EnvironmentConfig:
+        from lsp_aig_mj.worlds import check_params
+
+        try:
+            check_params(self.name, self.params)
+        except ValueError as err:
+            raise ValueError(f"params: {err}") from None
+        return self
 
 
 class SeedsConfig(_Strict):

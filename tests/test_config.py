@@ -94,7 +94,25 @@ def test_shipped_scenarios_validate(path: Path):
 
 
 def test_shipped_scenarios_are_all_there():
-    assert {p.stem for p in SCENARIOS} >= {"jint", "ring", "parallel"}
+    assert {p.stem for p in SCENARIOS} >= {"jint", "ring", "parallel", "parallel_blocked"}
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [(0, "block_margin_cells 0: expected >= 1"), (7.5, "expected an integer"),
+     ("wide", "expected an integer")],
+)  # fmt: skip
+def test_bad_world_parameter_is_one_line_naming_file_and_field(tmp_path, value, message):
+    """A bad ``environment.params`` value is refused when the scenario loads (exit 2 from
+    ``run``, no world built), not by a traceback once the trial starts."""
+    out = tmp_path / "out"
+    scenario = ROOT / "scenarios" / "parallel.yaml"
+    res = run_cli(scenario, "--planner", "naive", "--set",
+                  f"environment.params.block_margin_cells={value}", "--out", out)  # fmt: skip
+    line = assert_bad_input(res, out, str(scenario), "environment", "params")
+    assert message in line
+    with pytest.raises(ConfigError, match="start 'bogus'"):
+        load_scenario(scenario, overrides=["environment.params.start=bogus"])
 
 
 # --------------------------------------------------------------------------- schema units
@@ -285,6 +303,10 @@ CLI_CASES = {
         [str(JINT), "planner.models.gnn", "/nonexistent.pt"],
     ),
     "negative_seed": (["--seed", "-1"], ["--seed"]),
+    "set_unknown_world_parameter": (
+        ["--set", "environment.params.rooms=3"],
+        [str(JINT), "environment", "params", "rooms"],
+    ),
 }
 
 

@@ -30,20 +30,31 @@ ENV_PARAMS = {"parallel": ("start", "block_margin_cells")}
 ``block_margin_cells``: the free ring round each red room's view block)."""
 
 
+_PARAM_CHECKS = {"parallel": parallel.check_params}
+
+
+def check_params(env: str, params: dict) -> None:
+    """Raise ``ValueError`` naming the first unknown or bad parameter of ``env``,
+    without building a world (what scenario validation calls)."""
+    if env not in _GENERATORS:
+        raise ValueError(f"unknown environment {env!r} (choose from {', '.join(ENVIRONMENTS)})")
+    unknown = sorted(set(params) - set(PARAMS) - set(ENV_PARAMS.get(env, ())))
+    if unknown:
+        known = ", ".join(PARAMS + ENV_PARAMS.get(env, ()))
+        raise ValueError(f"unknown {env} parameter(s) {unknown} (known: {known})")
+    if env in _PARAM_CHECKS:
+        _PARAM_CHECKS[env](**{k: v for k, v in params.items() if k in ENV_PARAMS[env]})
+
+
 def generate(env: str, seed: int, **params) -> World:
     """The world of environment ``env`` for ``seed`` (a non-negative integer).
 
     Raises ``ValueError`` for an unknown environment, seed or parameter and
     :class:`WorldGenerationError` when the seed cannot satisfy the invariants.
     """
-    if env not in _GENERATORS:
-        raise ValueError(f"unknown environment {env!r} (choose from {', '.join(ENVIRONMENTS)})")
+    check_params(env, params)
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    unknown = sorted(set(params) - set(PARAMS) - set(ENV_PARAMS.get(env, ())))
-    if unknown:
-        known = ", ".join(PARAMS + ENV_PARAMS.get(env, ()))
-        raise ValueError(f"unknown {env} parameter(s) {unknown} (known: {known})")
     return _GENERATORS[env](int(seed), **params)
 
 
@@ -54,5 +65,6 @@ __all__ = [
     "Room",
     "World",
     "WorldGenerationError",
+    "check_params",
     "generate",
 ]

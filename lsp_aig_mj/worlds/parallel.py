@@ -82,18 +82,23 @@ def generate(
     going for the map room does not pay. ``block_margin_cells``: see
     :data:`BLOCK_MARGIN_CELLS`.
     """
-    if start not in START_MODES:
-        raise ValueError(f"parallel start {start!r}: expected one of {', '.join(START_MODES)}")
-    if isinstance(block_margin_cells, bool) or not isinstance(block_margin_cells, int):
-        raise ValueError(f"parallel block_margin_cells {block_margin_cells!r}: expected an integer")
-    if block_margin_cells < 1:
-        raise ValueError(f"parallel block_margin_cells {block_margin_cells}: expected >= 1")
+    check_params(start=start, block_margin_cells=block_margin_cells)
     return with_retries(
         ENV,
         seed,
         lambda rng: _build(seed, rng, inflation_m, start, block_margin_cells),
         max_attempts,
     )
+
+
+def check_params(*, start: str = "any", block_margin_cells: int = BLOCK_MARGIN_CELLS) -> None:
+    """Raise ``ValueError`` naming the first bad Parallel-Hallway parameter."""
+    if start not in START_MODES:
+        raise ValueError(f"start {start!r}: expected one of {', '.join(START_MODES)}")
+    if isinstance(block_margin_cells, bool) or not isinstance(block_margin_cells, int):
+        raise ValueError(f"block_margin_cells {block_margin_cells!r}: expected an integer")
+    if block_margin_cells < 1:
+        raise ValueError(f"block_margin_cells {block_margin_cells}: expected >= 1")
 
 
 def hallway_rows(rng: np.random.Generator) -> list[int]:
