@@ -1,7 +1,13 @@
 # Parallel-Hallway with a map room (REFERENCE: 200 x 210 cells, 3 hallways).
+# No view blocks in the red rooms (block_margin_cells: 10): a doorway shows whether a
+# room goes through, which gives the paper's balance (Map-seeker level with Naive);
+# with the lab's blocks (scenarios/parallel_blocked.yaml) the map room is worth far
+# more than in the paper (README, Results).
 name: parallel
 environment:
   name: parallel
+  params:
+    block_margin_cells: 10
 seeds:
   run: [0]
   train: [0, 500]
@@ -9,11 +15,10 @@ seeds:
 planner:
   name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
   models:
-    # Networks on goal-offset graphs (datagen.graph below; not in the paper):
-    # on 100 seeds both learned planners cost ~40-60 m less than with the
-    # paper's features (models/parallel/lsp_gnn.pt, voi.pt; README, Results).
-    lsp: models/parallel/lsp_gnn_offset.pt
-    voi: models/parallel/voi_offset.pt
+    # Networks on goal-offset graphs (datagen.graph below; not in the paper),
+    # trained on this world (scenarios/train/parallel_{lsp,voi}_open.yaml).
+    lsp: models/parallel/lsp_gnn_open.pt
+    voi: models/parallel/voi_open.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
@@ -40,7 +45,7 @@ planning:
   # replans, and with no margin the robot walked back and forth (README, Results).
   switch_margin_m: 10
   # LSP-AIG uses voi_scale x the V_I network's output (1: as trained); 1.5 and 2
-  # cost more on 30 validation seeds (README, Results).
+  # cost more on 30 validation seeds of the blocked world (README, Results).
   voi_scale: 1.0
 controller:
   desired_speed_mps: 0.8
@@ -54,7 +59,7 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 120  # V_I data on the first 120 training maps (voi_offset.pt; voi.pt had 200)
+  voi_maps: 120  # V_I data on the first 120 training maps (voi_open.pt, voi_offset.pt; voi.pt had 200)
   voi_every: 5  # one label per 2 m step, as ring
   graph:
     # Each node's (dx, dy) from the goal: which side of the goal's row a room

@@ -237,12 +237,36 @@ def test_near_goal_scenario_is_parallel_plus_the_start_parameter():
     base = yaml.safe_load(PARALLEL.read_text())
     near = yaml.safe_load(NEAR_GOAL.read_text())
     assert near["name"] == "parallel_near_goal"
-    assert near["environment"] == {"name": "parallel", "params": {"start": "near_goal"}}
+    assert base["environment"] == {"name": "parallel", "params": {"block_margin_cells": 10}}
+    params = {"start": "near_goal", "block_margin_cells": 10}
+    assert near["environment"] == {"name": "parallel", "params": params}
     strip = ("name", "environment")
     assert {k: v for k, v in near.items() if k not in strip} == {
         k: v for k, v in base.items() if k not in strip
     }
-    assert load_scenario(NEAR_GOAL).environment.params == {"start": "near_goal"}
+    assert load_scenario(NEAR_GOAL).environment.params == params
+
+
+def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models():
+    """``parallel_blocked.yaml``: the lab generator's blocks (margin 7, the generator's
+    default) and the models trained on that world; everything else as parallel.yaml."""
+    base = yaml.safe_load(PARALLEL.read_text())
+    blocked = yaml.safe_load((ROOT / "scenarios" / "parallel_blocked.yaml").read_text())
+    assert blocked["name"] == "parallel_blocked"
+    assert blocked["environment"] == {"name": "parallel", "params": {"block_margin_cells": 7}}
+    assert blocked["planner"]["models"] == {
+        "lsp": "models/parallel/lsp_gnn_offset.pt",
+        "voi": "models/parallel/voi_offset.pt",
+    }
+    strip = ("name", "environment", "planner")
+    assert {k: v for k, v in blocked.items() if k not in strip} == {
+        k: v for k, v in base.items() if k not in strip
+    }
+    assert {k: v for k, v in blocked["planner"].items() if k != "models"} == {
+        k: v for k, v in base["planner"].items() if k != "models"
+    }
+    for card in ("lsp_gnn_open", "voi_open", "lsp_gnn_offset", "voi_offset"):
+        assert (ROOT / "models" / "parallel" / f"{card}.json").is_file(), card
 
 
 def hallway_index(world, row: int) -> int:
