@@ -19,7 +19,8 @@ means largest y, where pictures (y up) show it:
   ("place blocks to obscure the view inside rooms", a 15 x 15 dilation of the
   non-room cells). A 20 x 28 room is a 7-cell ring around a 6 x 14 block, so
   the doorway does not show whether a room has a second door: the robot has to
-  walk round the block to find out.
+  walk round the block to find out. ``block_margin_cells`` sets the ring; the
+  shipped ``scenarios/parallel.yaml`` uses 10: no block (README, Results).
 - One end room of the top hallway (left or right, 50/50) is the BLUE
   ``map_room``; it never holds the start or the goal. ``info["hallway_rows"]``
   lists each hallway's ``[row0, row1)`` by increasing y; the last is the top one.
