@@ -309,7 +309,7 @@ def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
                                ("lsp_aig", 0, 120.0, "False"), ("lsp_aig", 2, 130.0, "False"),
                                ("lsp_aig", 3, 999.0, "False")]]  # fmt: skip
     rows[-1]["success"] = "False"  # a failed trial has no cost to average
-    table = split_table(rows, {0: False, 2: True, 3: True})
+    table = split_table(rows, {0: FAR, 2: NEAR, 3: NEAR})
     assert f"| {NEAR} | map_seeker | 1 | 90.0 | 1 | 90.0 / - |" in table
     assert f"| {NEAR} | lsp_aig | 1 | 130.0 | 0 | - / 130.0 |" in table
     assert f"| {FAR} | lsp_aig | 1 | 120.0 | 0 |" in table
@@ -320,7 +320,8 @@ def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
     scenario = str(ROOT / "scenarios" / "parallel.yaml")
     assert main([str(csv_file), "--scenario", scenario]) == 0
     out = capsys.readouterr().out
-    assert "1 of 2 seeds" in out and f"| {FAR} | map_seeker | 1 | 150.0 | 1 |" in out
+    assert f"2 seeds ({NEAR}: 1, {FAR}: 1)" in out
+    assert f"| {FAR} | map_seeker | 1 | 150.0 | 1 |" in out
     # Bad input: one line, exit 2.
     assert main([str(tmp_path / "none.csv"), "--scenario", scenario]) == 2
     assert main([str(csv_file), "--scenario", str(ROOT / "scenarios" / "jint.yaml")]) == 2
@@ -329,6 +330,30 @@ def test_eval_split_by_map_room_end(tmp_path, capsys) -> None:
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and "cannot read" in err[0] and "environment.name" in err[1]
     assert "field seed" in err[2]
+
+
+def test_eval_split_by_start_hallway(tmp_path, capsys) -> None:
+    """``--by start_hallway``: parallel.yaml always starts in the top hallway; near the
+    goal, seed 10003 starts in the bottom hallway and 10000 in the middle one (their
+    start rows against ``info["hallway_rows"]``, checked by hand)."""
+    from lsp_aig_mj.eval.split import HALLWAY_NAMES, main, start_hallway
+    from lsp_aig_mj.worlds import generate
+
+    bottom, middle, top = HALLWAY_NAMES
+    assert start_hallway(generate("parallel", 0)) == top
+    params = load_scenario(NEAR_GOAL).environment.params
+    assert start_hallway(generate("parallel", 10003, **params)) == bottom
+    assert start_hallway(generate("parallel", 10000, **params)) == middle
+    csv_file = tmp_path / "results.csv"
+    csv_file.write_text("planner,seed,success,cost_m,map_revealed\n"
+                        "lsp_aig,10000,True,86.5,False\n"
+                        "lsp_aig,10003,True,280.0,True\n")  # fmt: skip
+    assert main([str(csv_file), "--scenario", str(NEAR_GOAL), "--by", "start_hallway"]) == 0
+    out = capsys.readouterr().out
+    assert f"2 seeds ({bottom}: 1, {middle}: 1)" in out
+    assert out.index(f"| {bottom} | lsp_aig | 1 | 280.0 | 1 | 280.0 / - |") < out.index(
+        f"| {middle} | lsp_aig | 1 | 86.5 | 0 | - / 86.5 |"
+    )
 
 
 def test_first_choice_on_a_map_with_the_map_room_in_view(capsys) -> None:

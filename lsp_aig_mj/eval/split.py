@@ -1,11 +1,16 @@
-"""Parallel-Hallway results split by where the map room lies: the end of the top hallway
-nearer the start, or the farther one.
+"""Parallel-Hallway results split by where the map room lies, or by the start's hallway.
 
-``python -m lsp_aig_mj.eval.split RESULTS.csv [--scenario scenarios/parallel.yaml]``
-regenerates each seed's world from the scenario (worlds are pure functions of the
-seed) and prints, per group, each planner's mean cost and map-room entries, and its
-mean cost with and without entering the map room. The Map-seeker walks to the
-nearer end first, so this split shows where it gains.
+``python -m lsp_aig_mj.eval.split RESULTS.csv [--scenario scenarios/parallel.yaml]
+[--by map_room_end|start_hallway]`` regenerates each seed's world from the scenario
+(worlds are pure functions of the seed) and prints, per group, each planner's mean
+cost and map-room entries, and its mean cost with and without entering the map room.
+
+- ``map_room_end`` (default): the map room at the end of the top hallway nearer the
+  start, or the farther one. The Map-seeker walks to the nearer end first, so this
+  split shows where it gains.
+- ``start_hallway``: the hallway the start lies in (bottom, middle, top). On
+  ``parallel_near_goal.yaml`` this separates the start below the goal's hallway
+  from the start above it.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ from lsp_aig_mj.planning.map_seeker import map_room_candidates
 from lsp_aig_mj.worlds import World, generate
 
 NEAR, FAR = "map room at the nearer end", "map room at the farther end"
+HALLWAY_NAMES = ("start in the bottom hallway", "start in the middle hallway",
+                 "start in the top hallway")  # fmt: skip
 
 
 def map_room_at_nearer_end(world: World) -> bool:
@@ -33,23 +40,35 @@ def map_room_at_nearer_end(world: World) -> bool:
     return world.info["map_room_end"] == nearer
 
 
+def start_hallway(world: World) -> str:
+    """The name of the hallway holding the start (``HALLWAY_NAMES``, by increasing y)."""
+    row = world.start_rc[0]
+    gaps = [max(r0 - row, row - (r1 - 1), 0) for r0, r1 in world.info["hallway_rows"]]
+    return HALLWAY_NAMES[int(np.argmin(gaps))]
+
+
+GROUPINGS = {
+    "map_room_end": lambda world: NEAR if map_room_at_nearer_end(world) else FAR,
+    "start_hallway": start_hallway,
+}
+
+
 def _mean_cost(trials: list[dict]) -> str:
     return f"{np.mean([float(r['cost_m']) for r in trials]):.1f}" if trials else "-"
 
 
-def split_table(rows: list[dict], near_by_seed: dict[int, bool]) -> str:
+def split_table(rows: list[dict], group_by_seed: dict[int, str]) -> str:
     """Markdown: per group, planner, trials, mean cost (m), map-room entries, and the
     mean cost of the trials that entered the map room and of those that did not."""
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for row in rows:
         if str(row.get("success")) == "True":
-            group = NEAR if near_by_seed[int(row["seed"])] else FAR
-            groups[group, row["planner"]].append(row)
+            groups[group_by_seed[int(row["seed"])], row["planner"]].append(row)
     lines = ["| group | planner | trials | mean cost (m) | entered the map room "
              "| mean cost, entered / not (m) |",
              "| --- | --- | ---: | ---: | ---: | ---: |"]  # fmt: skip
     planners = list(dict.fromkeys(row["planner"] for row in rows))
-    for group in (NEAR, FAR):
+    for group in sorted(set(group_by_seed.values()), key=_group_order):
         for planner in planners:
             trials = groups.get((group, planner), [])
             if not trials:
@@ -64,6 +83,11 @@ def split_table(rows: list[dict], near_by_seed: dict[int, bool]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _group_order(group: str) -> int:
+    order = [NEAR, FAR, *HALLWAY_NAMES]
+    return order.index(group) if group in order else len(order)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = OneLineParser(prog="python -m lsp_aig_mj.eval.split", description=__doc__)
     p.add_argument("results", help="an eval's results.csv")
@@ -72,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
         default="scenarios/parallel.yaml",
         help="the scenario the trials ran (its environment makes the worlds)",
     )
+    p.add_argument("--by", choices=sorted(GROUPINGS), default="map_room_end",
+                   help="how to group the seeds (default: map_room_end)")  # fmt: skip
     args = p.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -91,10 +117,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.results}: field seed: not an integer in every row", file=sys.stderr)
         return 2
     params = scenario.environment.params
-    near = {s: map_room_at_nearer_end(generate("parallel", s, **params)) for s in seeds}
-    print(f"{Path(args.results)}: {sum(near.values())} of {len(seeds)} seeds have the map room "
-          "at the end nearer the start")  # fmt: skip
-    print(split_table(rows, near), end="")
+    group_of = GROUPINGS[args.by]
+    groups = {s: group_of(generate("parallel", s, **params)) for s in seeds}
+    counts = ", ".join(f"{group}: {sum(g == group for g in groups.values())}"
+                       for group in sorted(set(groups.values()), key=_group_order))  # fmt: skip
+    print(f"{Path(args.results)}: {len(seeds)} seeds ({counts})")
+    print(split_table(rows, groups), end="")
     return 0
 
 
