@@ -11,9 +11,11 @@ where REFERENCE gives them (200 training maps for Ring-Office, 500 for
 Parallel-Hallway; 100 / 100 / 250 evaluation maps; J-Intersection trains on
 600), the scenario's V_I recipe (the first ``datagen.voi_maps``
 training maps, every ``datagen.voi_every``-th replan) and the shipped training
-configs; ``quick`` uses a handful of seeds and a few hundred training steps, so
-it finishes in minutes (CI runs it at its smallest: ``--train-seeds 2
---eval-seeds 1 --steps 20``). Everything goes under ``OUT/<env>/<profile>/``
+configs. A scenario with ``datagen.extra_maps`` (Parallel-Hallway: near-goal starts)
+gets that many more maps per training map, with its world parameters, in the same
+data folders (:func:`extra_seed_ranges`). ``quick`` uses a handful of seeds and a
+few hundred training steps, so it finishes in minutes (CI runs it at its smallest:
+``--train-seeds 2 --eval-seeds 1 --steps 20``). Everything goes under ``OUT/<env>/<profile>/``
 (default OUT ``logs/reproduce``); the shipped ``models/`` are never overwritten.
 """
 
@@ -59,6 +61,29 @@ def _seed_range(full: tuple[int, int], count: int | None) -> str:
     return f"{a}:{b if count is None else min(b, a + count)}"
 
 
+def _span(seeds: str) -> range:
+    a, b = (int(x) for x in seeds.split(":"))
+    return range(a, b)
+
+
+def extra_seed_ranges(main: range, voi: range, per_map: float) -> tuple[range, range]:
+    """``datagen.extra_maps`` seeds: ``round(per_map * len(main))`` right after the main
+    maps, and the first ``round(per_map * len(voi))`` of those for the V_I data."""
+    n = round(per_map * len(main))
+    extra = range(main.stop, main.stop + n)
+    return extra, extra[: min(n, round(per_map * len(voi)))]
+
+
+def _extra_argv(scenario, seeds: range) -> list[str]:
+    """Datagen arguments for the extra maps (none if the scenario has none or ``seeds`` is
+    empty): their seed range and one ``--set`` per world parameter."""
+    extra = scenario.datagen.extra_maps
+    if extra is None or len(seeds) == 0:
+        return []
+    sets = [a for k, v in extra.params.items() for a in ("--set", f"environment.params.{k}={v}")]
+    return ["--seeds", f"{seeds.start}:{seeds.stop}", *sets]
+
+
 class StepFailedError(RuntimeError):
     """A datagen/train/eval step exited non-zero (its own output says why)."""
 
@@ -100,8 +125,15 @@ def reproduce_env(
     times = {}
     w = ["--workers", str(workers), "--no-progress"]
 
+    extra = scenario.datagen.extra_maps
+    extra_lsp, extra_voi = extra_seed_ranges(
+        _span(train_seeds), _span(voi_seeds), extra.per_map if extra else 0.0
+    )
     _step("datagen lsp", [scenario_file, "--seeds", train_seeds, "--out", str(root / "data/lsp"),
                           *w], datagen.main)  # fmt: skip
+    if more := _extra_argv(scenario, extra_lsp):
+        _step("datagen lsp", [scenario_file, *more, "--out", str(root / "data/lsp"), *w],
+              datagen.main)  # fmt: skip
     times["datagen_lsp_s"] = time.perf_counter() - t0
     cfg = _train_config(env, "lsp", root / "data/lsp", lsp_model, profile.lsp_steps,
                         root / "train_lsp.yaml")  # fmt: skip
@@ -111,6 +143,9 @@ def reproduce_env(
     _step("datagen voi", [scenario_file, "--labels", "voi", "--model", str(lsp_model),
                           "--seeds", voi_seeds,
                           "--out", str(root / "data/voi"), *w], datagen.main)  # fmt: skip
+    if more := _extra_argv(scenario, extra_voi):
+        _step("datagen voi", [scenario_file, "--labels", "voi", "--model", str(lsp_model), *more,
+                              "--out", str(root / "data/voi"), *w], datagen.main)  # fmt: skip
     times["datagen_voi_s"] = time.perf_counter() - t0 - sum(times.values())
     cfg = _train_config(env, "voi", root / "data/voi", voi_model, profile.voi_steps,
                         root / "train_voi.yaml")  # fmt: skip
@@ -127,11 +162,18 @@ def reproduce_env(
         "profile": profile_name,
         "train_seeds": train_seeds,
         "voi_seeds": voi_seeds,
+        "extra_maps": None,
         "eval_seeds": eval_seeds,
         "wall_time_s": round(time.perf_counter() - t0, 1),
         "step_times_s": {k: round(v, 1) for k, v in times.items()},
         "table": str(root / "eval" / "table.md"),
     }
+    if extra is not None:
+        summary["extra_maps"] = {
+            "params": extra.params,
+            "lsp_seeds": [extra_lsp.start, extra_lsp.stop],
+            "voi_seeds": [extra_voi.start, extra_voi.stop],
+        }
     (root / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

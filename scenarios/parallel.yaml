@@ -61,6 +61,13 @@ render:
 datagen:
   voi_maps: 120  # V_I data on the first 120 training maps (voi_open.pt, voi_offset.pt; voi.pt had 200)
   voi_every: 5  # one label per 2 m step, as ring
+  # Training maps also start near the goal (start and goal in the bottom and middle
+  # hallways, either way round), half a map per main map: trained on the top-to-bottom
+  # rule alone, the networks had never seen a goal in the middle hallway and gave
+  # every frontier P_S ~ 0 there (README, Results). reproduce adds them.
+  extra_maps:
+    params: {start: near_goal}
+    per_map: 0.5
   graph:
     # Each node's (dx, dy) from the goal: which side of the goal's row a room
     # lies on (below the bottom hallway: always a dead end). The paper's 7

@@ -258,10 +258,12 @@ def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models()
         "lsp": "models/parallel/lsp_gnn_offset.pt",
         "voi": "models/parallel/voi_offset.pt",
     }
-    strip = ("name", "environment", "planner")
+    strip = ("name", "environment", "planner", "datagen")
     assert {k: v for k, v in blocked.items() if k not in strip} == {
         k: v for k, v in base.items() if k not in strip
     }
+    # Its models were trained on the top-to-bottom rule alone: no near-goal maps.
+    assert blocked["datagen"] == {k: v for k, v in base["datagen"].items() if k != "extra_maps"}
     assert {k: v for k, v in blocked["planner"].items() if k != "models"} == {
         k: v for k, v in base["planner"].items() if k != "models"
     }
