@@ -16,9 +16,10 @@ planner:
   name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
   models:
     # Networks on goal-offset graphs (datagen.graph below; not in the paper),
-    # trained on this world (scenarios/train/parallel_{lsp,voi}_open.yaml).
-    lsp: models/parallel/lsp_gnn_open.pt
-    voi: models/parallel/voi_open.pt
+    # trained on this world, near-goal maps included (datagen.extra_maps below;
+    # scenarios/train/parallel_{lsp,voi}_mixed.yaml). The _open models lack them.
+    lsp: models/parallel/lsp_gnn_mixed.pt
+    voi: models/parallel/voi_mixed.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34
@@ -59,7 +60,7 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 120  # V_I data on the first 120 training maps (voi_open.pt, voi_offset.pt; voi.pt had 200)
+  voi_maps: 120  # V_I data on the first 120 training maps (voi_mixed.pt and _open, _offset; voi.pt had 200)
   voi_every: 5  # one label per 2 m step, as ring
   # Training maps also start near the goal (start and goal in the bottom and middle
   # hallways, either way round), half a map per main map: trained on the top-to-bottom

@@ -267,7 +267,14 @@ def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models()
     assert {k: v for k, v in blocked["planner"].items() if k != "models"} == {
         k: v for k, v in base["planner"].items() if k != "models"
     }
-    for card in ("lsp_gnn_open", "voi_open", "lsp_gnn_offset", "voi_offset"):
+    for card in (
+        "lsp_gnn_mixed",
+        "voi_mixed",
+        "lsp_gnn_open",
+        "voi_open",
+        "lsp_gnn_offset",
+        "voi_offset",
+    ):
         assert (ROOT / "models" / "parallel" / f"{card}.json").is_file(), card
 
 
