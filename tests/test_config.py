@@ -360,7 +360,7 @@ def test_run_help_works():
     assert "SCENARIO" in res.stdout.upper() and "--set" in res.stdout
 
 
-def test_extra_maps_params_are_checked_against_the_environment(tmp_path) -> None:
+def test_extra_maps_params_are_checked_against_the_environment() -> None:
     """``datagen.extra_maps.params`` go to the same world generator: a value it refuses is
     one line naming the field when the scenario loads."""
     scenario = ROOT / "scenarios" / "parallel.yaml"
