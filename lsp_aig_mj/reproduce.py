@@ -157,23 +157,22 @@ def reproduce_env(
                    "--set", f"planner.models.voi={voi_model}", "--set", "logging.enabled=false",
                    *w], eval_main)  # fmt: skip
     times["eval_s"] = time.perf_counter() - t0 - sum(times.values())
+    extra_summary = {
+        "params": extra.params if extra else {},
+        "lsp_seeds": [extra_lsp.start, extra_lsp.stop],
+        "voi_seeds": [extra_voi.start, extra_voi.stop],
+    }
     summary = {
         "environment": env,
         "profile": profile_name,
         "train_seeds": train_seeds,
         "voi_seeds": voi_seeds,
-        "extra_maps": None,
+        "extra_maps": None if extra is None else extra_summary,
         "eval_seeds": eval_seeds,
         "wall_time_s": round(time.perf_counter() - t0, 1),
         "step_times_s": {k: round(v, 1) for k, v in times.items()},
         "table": str(root / "eval" / "table.md"),
     }
-    if extra is not None:
-        summary["extra_maps"] = {
-            "params": extra.params,
-            "lsp_seeds": [extra_lsp.start, extra_lsp.stop],
-            "voi_seeds": [extra_voi.start, extra_voi.stop],
-        }
     (root / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

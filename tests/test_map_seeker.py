@@ -25,6 +25,7 @@ from lsp_aig_mj.planning import PLANNERS, MapSeekerPlanner, make_planner
 from lsp_aig_mj.planning.map_seeker import map_room_candidates
 from lsp_aig_mj.trial import TrialSpec, build_planner, run_trial, trial_dir
 from lsp_aig_mj.worlds import generate
+from lsp_aig_mj.worlds.parallel import hallway_index
 
 ROOT = Path(__file__).resolve().parents[1]
 PARALLEL = ROOT / "scenarios" / "parallel.yaml"
@@ -276,12 +277,6 @@ def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models()
         "voi_offset",
     ):
         assert (ROOT / "models" / "parallel" / f"{card}.json").is_file(), card
-
-
-def hallway_index(world, row: int) -> int:
-    """Index (by increasing y) of the hallway nearest ``row``: the one a room opens onto."""
-    gaps = [max(r0 - row, row - (r1 - 1), 0) for r0, r1 in world.info["hallway_rows"]]
-    return int(np.argmin(gaps))
 
 
 @pytest.mark.parametrize("seed", NEAR_GOAL_SEEDS)

@@ -26,6 +26,7 @@ from lsp_aig_mj.config import ConfigError, load_scenario
 from lsp_aig_mj.eval.report import read_results_csv
 from lsp_aig_mj.planning.map_seeker import map_room_candidates
 from lsp_aig_mj.worlds import World, generate
+from lsp_aig_mj.worlds.parallel import hallway_index
 
 NEAR, FAR = "map room at the nearer end", "map room at the farther end"
 HALLWAY_NAMES = ("start in the bottom hallway", "start in the middle hallway",
@@ -42,9 +43,7 @@ def map_room_at_nearer_end(world: World) -> bool:
 
 def start_hallway(world: World) -> str:
     """The name of the hallway holding the start (``HALLWAY_NAMES``, by increasing y)."""
-    row = world.start_rc[0]
-    gaps = [max(r0 - row, row - (r1 - 1), 0) for r0, r1 in world.info["hallway_rows"]]
-    return HALLWAY_NAMES[int(np.argmin(gaps))]
+    return HALLWAY_NAMES[hallway_index(world, world.start_rc[0])]
 
 
 GROUPINGS = {

@@ -265,6 +265,12 @@ def _start_goal_near(canvas: Canvas, rng, map_room: Room, hallways: list[Room], 
     raise WorldGenerationError(f"no near-goal start {MIN_PATH_CELLS} cells from a goal")
 
 
+def hallway_index(world: World, row: int) -> int:
+    """Index (by increasing y) of the hallway nearest ``row``: the one a room opens onto."""
+    gaps = [max(r0 - row, row - (r1 - 1), 0) for r0, r1 in world.info["hallway_rows"]]
+    return int(np.argmin(gaps))
+
+
 def _pick_cell(rng, regions: list[Room], ok: np.ndarray, p_hallway: float) -> tuple[int, int]:
     """A hallway (probability ``p_hallway``) or room with ``ok`` cells, then one such cell."""
     usable = [r for r in regions if ok[r.row0 : r.row1, r.col0 : r.col1].any()]
