@@ -416,6 +416,23 @@ def test_cli_bad_input(tmp_path, args, names) -> None:
     ]
 
 
+def test_parallel_any_hallway_start_takes_the_labs_columns_in_any_hallway() -> None:
+    """``start="any_hallway"``: start at column <= 50 in one hallway, goal at column >= 140
+    in another, >= 220 cells apart; over seeds every hallway holds starts."""
+    starts = set()
+    for seed in range(12):
+        w = generate("parallel", seed, start="any_hallway")
+        rows = w.info["hallway_rows"]
+        hall = [i for i, (r0, r1) in enumerate(rows) if r0 <= w.start_rc[0] < r1]
+        goal = [i for i, (r0, r1) in enumerate(rows) if r0 <= w.goal_rc[0] < r1]
+        assert len(hall) == 1 and len(goal) == 1 and hall != goal
+        assert w.start_rc[1] <= 50 and w.goal_rc[1] >= 140
+        assert w.info["shortest_path_cells"] >= 220
+        assert not w.map_room.contains_cell(w.start_rc)
+        starts.add(hall[0])
+    assert starts == {0, 1, 2}
+
+
 def test_parallel_near_goal_starts_in_the_hallway_next_to_the_goal() -> None:
     for seed in range(10):
         w = generate("parallel", seed, start="near_goal")

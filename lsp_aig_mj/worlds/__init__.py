@@ -33,7 +33,7 @@ register_world(
     parallel.generate,
     # start: "any" or "near_goal"; block_margin_cells: the free ring round each red
     # room's view block (10 leaves no block).
-    params=("start", "block_margin_cells"),
+    params=("start", "block_margin_cells", "rooms_per_row"),
     check_params=parallel.check_params,
 )
 

@@ -1,0 +1,23 @@
+# V_I network for LSP-AIG on Parallel-Hallway with the lab's view blocks
+# (scenarios/parallel_blocked.yaml), labelled under the base policy
+# models/parallel_blocked/lsp_gnn.pt on 120 maps:
+#   python -m lsp_aig_mj.train scenarios/train/parallel_blocked_voi.yaml
+# Data:
+#   python -m lsp_aig_mj.datagen scenarios/parallel_blocked.yaml --labels voi
+#     --model models/parallel_blocked/lsp_gnn.pt --seeds 0:120 --voi-every 5 --workers 2
+environment: parallel
+kind: voi
+data: data/any_hallway/voi
+out: experiments/parallel_balance/models/voi.pt
+steps: 8000
+vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
+batch_size: 8
+lr: 0.001
+lr_decay_every: 3000
+lr_decay: 0.5
+val_fraction: 0.1
+seed: 0
+hidden: 64
+context: true  # as the base network
+layers: 4
+heads: 2
