@@ -31,9 +31,9 @@ register_world("ring", ring.generate)
 register_world(
     "parallel",
     parallel.generate,
-    # start: "any" or "near_goal"; block_margin_cells: the free ring round each red
+    # start: "any", "near_goal" or "any_hallway"; block_margin_cells: the free ring round each red
     # room's view block (10 leaves no block).
-    params=("start", "block_margin_cells", "rooms_per_row"),
+    params=("start", "block_margin_cells"),
     check_params=parallel.check_params,
 )
 

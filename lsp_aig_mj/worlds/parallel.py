@@ -33,6 +33,12 @@ means largest y, where pictures (y up) show it:
   hallway at the other (two passages to find), the map room at an end of the
   start's hallway. Knowing where the passages are (the map room) can pay; it
   costs the walk to one end of the start's hallway and back.
+- ``start="any_hallway"``: the lab's start and goal columns along the hallways
+  (start at column <= 50, goal at column >= 140) with the start's hallway drawn
+  from all three and the goal's from the other two. A trial may then start
+  beside the goal's hallway, as in the paper's near-goal example, or two
+  passages from the map room, which makes the map room a gamble that pays on
+  some maps only (experiments/parallel_balance/README.md).
 """
 
 from __future__ import annotations
@@ -65,7 +71,7 @@ shows whether a room has a second door. The ``block_margin_cells`` parameter set
 per scenario (``environment.params``) to study how much the map room is worth."""
 
 
-START_MODES = ("any", "near_goal", "far_end", "any_hallway")
+START_MODES = ("any", "near_goal", "any_hallway")
 
 
 def generate(
@@ -75,7 +81,6 @@ def generate(
     max_attempts: int = 8,
     start: str = "any",
     block_margin_cells: int = BLOCK_MARGIN_CELLS,
-    rooms_per_row: int = SLOTS_PER_ROW,
 ) -> World:
     """The Parallel-Hallway map of ``seed`` (checked; see the module docstring).
 
@@ -88,17 +93,12 @@ def generate(
     return with_retries(
         ENV,
         seed,
-        lambda rng: _build(seed, rng, inflation_m, start, block_margin_cells, rooms_per_row),
+        lambda rng: _build(seed, rng, inflation_m, start, block_margin_cells),
         max_attempts,
     )
 
 
-def check_params(
-    *,
-    start: str = "any",
-    block_margin_cells: int = BLOCK_MARGIN_CELLS,
-    rooms_per_row: int = SLOTS_PER_ROW,
-) -> None:
+def check_params(*, start: str = "any", block_margin_cells: int = BLOCK_MARGIN_CELLS) -> None:
     """Raise ``ValueError`` naming the first bad Parallel-Hallway parameter."""
     if start not in START_MODES:
         raise ValueError(f"start {start!r}: expected one of {', '.join(START_MODES)}")
@@ -122,20 +122,15 @@ def hallway_rows(rng: np.random.Generator) -> list[int]:
 
 
 def _build(
-    seed: int,
-    rng: np.random.Generator,
-    inflation_m: float,
-    start: str,
-    block_margin_cells: int,
-    rooms_per_row: int = SLOTS_PER_ROW,
+    seed: int, rng: np.random.Generator, inflation_m: float, start: str, block_margin_cells: int
 ) -> World:
     canvas = Canvas.blank(SHAPE_CELLS)
     rows = hallway_rows(rng)
     c0, c1 = HALLWAY_COLS
     hallways = [canvas.room("hallway", (r, c0, r + HALLWAY_CELLS, c1), HALLWAY) for r in rows]
     for upper, lower in zip(hallways[:-1], hallways[1:], strict=True):
-        _band(canvas, rng, upper, lower, rooms_per_row)
-    _room_row(canvas, rng, rows[-1] + HALLWAY_CELLS, +1, n=rooms_per_row)
+        _band(canvas, rng, upper, lower)
+    _room_row(canvas, rng, rows[-1] + HALLWAY_CELLS, +1)
     map_end = "left" if rng.random() < 0.5 else "right"
     map_room = None
     for i, hall in enumerate(hallways):
@@ -149,10 +144,6 @@ def _build(
     map_room, hallways = flip(map_room), [flip(h) for h in hallways][::-1]
     if start == "near_goal":
         start_rc, goal_rc = _start_goal_near(canvas, rng, map_room, hallways, inflation_m)
-    elif start == "far_end":
-        start_rc, goal_rc = _start_goal(
-            canvas, rng, map_room, hallways, inflation_m, far_from=map_end
-        )
     elif start == "any_hallway":
         start_rc, goal_rc = _start_goal_any_hallway(canvas, rng, map_room, hallways, inflation_m)
     else:
@@ -175,19 +166,9 @@ def _build(
     return world
 
 
-def _slot_cols(rng: np.random.Generator, n: int = SLOTS_PER_ROW) -> list[tuple[int, int]]:
+def _slot_cols(rng: np.random.Generator) -> list[tuple[int, int]]:
     """Columns of the room slots of one row (1-cell walls between, random offset)."""
     c0, c1 = HALLWAY_COLS
-    if n != SLOTS_PER_ROW:
-        free = c1 - c0 - n * ROOM_ALONG_CELLS - (n - 1) - 4
-        cuts = np.sort(rng.integers(0, free + 1, size=n))
-        gaps = np.diff(np.concatenate([[0], cuts]))
-        out, col = [], c0 + 2
-        for k in range(n):
-            col += int(gaps[k])
-            out.append((col, col + ROOM_ALONG_CELLS))
-            col += ROOM_ALONG_CELLS + 1
-        return out
     used = SLOTS_PER_ROW * ROOM_ALONG_CELLS + SLOTS_PER_ROW - 1
     start = c0 + int(rng.integers(0, c1 - c0 - used + 1))
     step = ROOM_ALONG_CELLS + 1
@@ -199,14 +180,12 @@ def _door_cols(rng: np.random.Generator, cols: tuple[int, int]) -> tuple[int, in
     return d0, d0 + DOOR_CELLS
 
 
-def _room_row(
-    canvas, rng, wall_row: int, direction: int, slots=None, skip=(), n=SLOTS_PER_ROW
-) -> None:
+def _room_row(canvas, rng, wall_row: int, direction: int, slots=None, skip=()) -> None:
     """Dead-end rooms behind the hallway wall ``wall_row``, extending ``direction`` (+1 down)."""
     r0, r1 = (wall_row + 1, wall_row + 1 + ROOM_DEEP_CELLS)
     if direction < 0:
         r0, r1 = wall_row - ROOM_DEEP_CELLS, wall_row
-    for k, cols in enumerate(slots or _slot_cols(rng, n)):
+    for k, cols in enumerate(slots or _slot_cols(rng)):
         if k in skip:
             continue
         canvas.room("dead_end", (r0, cols[0], r1, cols[1]), RED)
@@ -214,12 +193,10 @@ def _room_row(
         canvas.door((wall_row, d0, wall_row + 1, d1), RED)
 
 
-def _band(
-    canvas: Canvas, rng: np.random.Generator, upper: Room, lower: Room, n: int = SLOTS_PER_ROW
-) -> None:
+def _band(canvas: Canvas, rng: np.random.Generator, upper: Room, lower: Room) -> None:
     """The upper hallway's rooms over the band between two hallways; one is a through passage."""
-    slots = _slot_cols(rng, n)
-    passage = int(rng.integers(0, n))
+    slots = _slot_cols(rng)
+    passage = int(rng.integers(0, SLOTS_PER_ROW))
     _room_row(canvas, rng, upper.row1, +1, slots, skip=(passage,))
     cols = slots[passage]
     canvas.room("passage", (upper.row1 + 1, cols[0], lower.row0 - 1, cols[1]), RED)
@@ -255,29 +232,18 @@ def _end_room(canvas, rng, hall: Room, end: str, is_map: bool) -> Room:
     return room
 
 
-def _start_goal(
-    canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m: float, far_from=None
-):
+def _start_goal(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m: float):
     """Start in the top hallway; goal in the bottom one, ``MIN_PATH_CELLS`` away (retrying)."""
     shape = canvas.occupancy.shape
     trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
     bottom, top = hallways[0], hallways[-1]
-    cols = np.arange(shape[1])[None, :]
-    ok = trav
-    if far_from == "left":
-        ok = trav & (cols >= HALLWAY_COLS[1] - FAR_END_CELLS)
-    elif far_from == "right":
-        ok = trav & (cols < HALLWAY_COLS[0] + FAR_END_CELLS)
     for _ in range(START_TRIES):
-        start = _pick_cell(rng, [top], ok, p_hallway=1.0)
+        start = _pick_cell(rng, [top], trav, p_hallway=1.0)
         dist = grid.distance_field_cells(trav, np.array([start]))
         far = trav & bottom.mask(shape) & np.isfinite(dist) & (dist >= MIN_PATH_CELLS)
         if far.any():
             return start, _pick_cell(rng, [bottom], far, p_hallway=1.0)
     raise WorldGenerationError(f"no goal {MIN_PATH_CELLS} cells from {START_TRIES} starts")
-
-
-FAR_END_CELLS = 50
 
 
 def _start_goal_any_hallway(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m):
