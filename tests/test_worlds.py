@@ -418,9 +418,10 @@ def test_cli_bad_input(tmp_path, args, names) -> None:
 
 def test_parallel_any_hallway_start_takes_the_labs_columns_in_any_hallway() -> None:
     """``start="any_hallway"``: start at column <= 50 in one hallway, goal at column >= 140
-    in another, >= 220 cells apart; over seeds every hallway holds starts."""
-    starts = set()
-    for seed in range(12):
+    in another, >= 220 cells apart; over seeds every hallway holds starts, the top one
+    (the map room's) about half of them."""
+    starts = []
+    for seed in range(40):
         w = generate("parallel", seed, start="any_hallway")
         rows = w.info["hallway_rows"]
         hall = [i for i, (r0, r1) in enumerate(rows) if r0 <= w.start_rc[0] < r1]
@@ -429,8 +430,9 @@ def test_parallel_any_hallway_start_takes_the_labs_columns_in_any_hallway() -> N
         assert w.start_rc[1] <= 50 and w.goal_rc[1] >= 140
         assert w.info["shortest_path_cells"] >= 220
         assert not w.map_room.contains_cell(w.start_rc)
-        starts.add(hall[0])
-    assert starts == {0, 1, 2}
+        starts.append(hall[0])
+    assert set(starts) == {0, 1, 2}
+    assert 0.4 <= starts.count(2) / len(starts) <= 0.75
 
 
 def test_parallel_near_goal_starts_in_the_hallway_next_to_the_goal() -> None:

@@ -32,8 +32,10 @@ def main() -> None:
         rows = list(csv.DictReader(open(path)))
         by = {}
         for r in rows:
-            by.setdefault(r["planner"], {})[int(r["seed"])] = (float(r["cost_m"]),
-                                                             float(r["shortest_path_m"]))
+            by.setdefault(r["planner"], {})[int(r["seed"])] = (
+                float(r["cost_m"]),
+                float(r["shortest_path_m"]),
+            )
         base = by[a.over]
         print(f"{path}: {len(base)} seeds")
         for planner, costs in by.items():
@@ -42,8 +44,10 @@ def main() -> None:
             b = np.array([base[s][0] for s in seeds])
             sp = np.array([costs[s][1] for s in seeds])
             r, (lo, hi) = ratio_ci(b, c)
-            print(f"  {planner:11s} {c.mean():7.1f} m  {c.mean() / sp.mean():.2f}x shortest  "
-                  f"/ {a.over} {r:.3f} [{lo:.3f}, {hi:.3f}]")
+            print(
+                f"  {planner:11s} {c.mean():7.1f} m  {c.mean() / sp.mean():.2f}x shortest  "
+                f"/ {a.over} {r:.3f} [{lo:.3f}, {hi:.3f}]"
+            )
 
 
 if __name__ == "__main__":

@@ -72,6 +72,10 @@ per scenario (``environment.params``) to study how much the map room is worth.""
 
 
 START_MODES = ("any", "near_goal", "any_hallway")
+START_HALLWAY_PROBS = (0.25, 0.25, 0.5)
+"""``any_hallway``: the start's hallway (bottom, middle, top). Half the trials start in
+the map room's hallway, where it can pay, half one or two passages away, where it does
+not; this mixture puts Map-seeker level with Naive (experiments/parallel_balance)."""
 
 
 def generate(
@@ -247,15 +251,16 @@ def _start_goal(canvas: Canvas, rng, map_room: Room, hallways: list[Room], infla
 
 
 def _start_goal_any_hallway(canvas: Canvas, rng, map_room: Room, hallways: list[Room], inflation_m):
-    """Start in a hallway (any of the three) at column <= 50; goal in another hallway
-    at column >= 140, ``MIN_PATH_CELLS`` away: the lab's start and goal columns with the
-    hallway left to chance, so a trial may start beside the goal's hallway (the paper's
-    near-goal example) or far from the map room's."""
+    """Start at column <= 50 in the top hallway (the map room's) half the time, else in
+    the middle or bottom one; goal at column >= 140 in another hallway, ``MIN_PATH_CELLS``
+    away: the lab's start and goal columns with the hallway left to chance, so a trial
+    may start beside the goal's hallway (the paper's near-goal example) or far from the
+    map room (:data:`START_HALLWAY_PROBS`)."""
     shape = canvas.occupancy.shape
     trav = traversable(canvas.occupancy, inflation_m) & ~map_room.mask(shape)
     cols = np.arange(shape[1])[None, :]
     for _ in range(START_TRIES):
-        start_i = int(rng.integers(0, NUM_HALLWAYS))
+        start_i = int(rng.choice(NUM_HALLWAYS, p=START_HALLWAY_PROBS))
         others = [i for i in range(NUM_HALLWAYS) if i != start_i]
         goal_hall = hallways[others[int(rng.integers(0, len(others)))]]
         start = _pick_cell(rng, [hallways[start_i]], trav & (cols <= START_MAX_COL), 1.0)
