@@ -35,10 +35,10 @@ means largest y, where pictures (y up) show it:
   costs the walk to one end of the start's hallway and back.
 - ``start="any_hallway"``: the lab's start and goal columns along the hallways
   (start at column <= 50, goal at column >= 140) with the start's hallway drawn
-  from all three and the goal's from the other two. A trial may then start
-  beside the goal's hallway, as in the paper's near-goal example, or two
-  passages from the map room, which makes the map room a gamble that pays on
-  some maps only (experiments/parallel_balance/README.md).
+  (the top one, the map room's, half the time) and the goal's from the other
+  two. A trial may then start beside the goal's hallway, as in the paper's
+  near-goal example, or two passages from the map room, which makes the map
+  room a gamble that pays on some maps only (experiments/parallel_balance).
 """
 
 from __future__ import annotations
