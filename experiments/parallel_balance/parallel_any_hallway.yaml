@@ -1,6 +1,7 @@
 # Parallel-Hallway with the lab's view blocks (block_margin_cells: 7, as
-# scenarios/parallel_blocked.yaml) and the start in any hallway at its left side,
-# the goal at the right side of another (start: any_hallway). An experiment
+# scenarios/parallel_blocked.yaml); start at column <= 50 in the top (map room's)
+# hallway half the time, else in another; goal at column >= 140 in a hallway other
+# than the start's (start: any_hallway). An experiment
 # (experiments/parallel_balance/README.md); its models are trained on this world.
 name: parallel_any_hallway
 environment:
@@ -13,7 +14,7 @@ seeds:
   train: [0, 500]
   eval: [10000, 10250]
 planner:
-  name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
+  name: lsp_aig  # needs both models below
   models:
     # Networks on goal-offset graphs, trained on this world
     # (experiments/parallel_balance/train_{lsp,voi}.yaml).

@@ -1,8 +1,8 @@
-# LSP-GNN for Parallel-Hallway with the lab's view blocks (scenarios/parallel_blocked.yaml):
-# goal-offset node features (the scenario's datagen.graph), 300 maps with the lab's
-# start rule (start in the top hallway, goal in the bottom one).
-#   python -m lsp_aig_mj.train scenarios/train/parallel_blocked_lsp.yaml
-# Data: python -m lsp_aig_mj.datagen scenarios/parallel_blocked.yaml --seeds 0:300 --workers 2
+# LSP-GNN for the study's world (parallel_any_hallway.yaml beside this file: the lab's
+# view blocks, the start's hallway drawn): goal-offset node features, 300 maps.
+#   python -m lsp_aig_mj.train experiments/parallel_balance/train_lsp.yaml
+# Data: python -m lsp_aig_mj.datagen experiments/parallel_balance/parallel_any_hallway.yaml
+#   --seeds 0:300 --workers 2 --out data/any_hallway/lsp
 environment: parallel
 kind: lsp
 data: data/any_hallway/lsp

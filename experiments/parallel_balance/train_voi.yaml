@@ -1,10 +1,10 @@
-# V_I network for LSP-AIG on Parallel-Hallway with the lab's view blocks
-# (scenarios/parallel_blocked.yaml), labelled under the base policy
-# models/parallel_blocked/lsp_gnn.pt on 120 maps:
-#   python -m lsp_aig_mj.train scenarios/train/parallel_blocked_voi.yaml
-# Data:
-#   python -m lsp_aig_mj.datagen scenarios/parallel_blocked.yaml --labels voi
-#     --model models/parallel_blocked/lsp_gnn.pt --seeds 0:120 --voi-every 5 --workers 2
+# V_I network for LSP-AIG on the study's world (parallel_any_hallway.yaml beside this
+# file), labelled under the base policy experiments/parallel_balance/models/lsp_gnn.pt
+# on 120 maps:
+#   python -m lsp_aig_mj.train experiments/parallel_balance/train_voi.yaml
+# Data: python -m lsp_aig_mj.datagen experiments/parallel_balance/parallel_any_hallway.yaml
+#   --labels voi --model experiments/parallel_balance/models/lsp_gnn.pt --seeds 0:120
+#   --voi-every 5 --workers 2 --out data/any_hallway/voi
 environment: parallel
 kind: voi
 data: data/any_hallway/voi
