@@ -11,15 +11,7 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    ValidationInfo,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 
 class ConfigError(ValueError):
@@ -184,18 +176,6 @@ class GraphConfig(_Strict):
     )
 
 
-class ExtraMapsConfig(_Strict):
-    """More training maps whose worlds take other generator parameters.
-
-    ``reproduce`` adds ``round(per_map * n)`` of them after the ``n`` main maps (seeds
-    following the main range; the V_I data takes the first ``round(per_map * n_voi)``
-    of them), each a datagen run of the same scenario with ``--set
-    environment.params.<key>=<value>`` for every entry of ``params``."""
-
-    params: dict[str, float | int | str | bool] = Field(min_length=1)
-    per_map: float = Field(gt=0, le=10, description="extra maps per main training map")
-
-
 class DatagenConfig(_Strict):
     """Data generation: trials that switch between the known-map and naive planners."""
 
@@ -219,7 +199,6 @@ class DatagenConfig(_Strict):
         None, gt=0, description="V_I data: the first this many training maps (None: all)"
     )
     voi_every: int = Field(2, ge=1, description="V_I data: label every k-th replan")
-    extra_maps: ExtraMapsConfig | None = None
 
 
 class Scenario(_Strict):
@@ -236,19 +215,6 @@ class Scenario(_Strict):
     logging: LoggingConfig = LoggingConfig()
     render: RenderConfig = RenderConfig()
     datagen: DatagenConfig = DatagenConfig()
-
-    @field_validator("datagen")
-    @classmethod
-    def _check_extra_params(cls, datagen: DatagenConfig, info: ValidationInfo) -> DatagenConfig:
-        from lsp_aig_mj.worlds import check_params
-
-        env = info.data.get("environment")
-        if datagen.extra_maps is not None and env is not None:
-            try:
-                check_params(env.name, {**env.params, **datagen.extra_maps.params})
-            except ValueError as err:
-                raise ValueError(f"extra_maps.params: {err}") from None
-        return datagen
 
 
 def _first_error(err: ValidationError) -> str:

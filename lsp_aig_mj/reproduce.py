@@ -9,17 +9,14 @@ command (printed before it runs), so any step can be rerun by hand; every step
 resumes, so a killed reproduction picks up where it stopped.
 (``parallel_near_goal.yaml`` runs the models of ``parallel``'s recipe.)
 
-Profiles: ``paper`` uses the scenario files' full seed ranges: the paper's counts
-where it gives them (200 training maps for Ring-Office, 500 for Parallel-Hallway;
-100 / 100 / 250 evaluation maps; J-Intersection trains on 600), the scenario's
-V_I recipe (the first ``datagen.voi_maps`` training maps, every
-``datagen.voi_every``-th replan) and the recipe's training configs. A scenario with
-``datagen.extra_maps`` (Parallel-Hallway: near-goal starts) gets that many more
-maps per training map, with its world parameters, in the same data folders
-(:func:`extra_seed_ranges`). ``quick`` uses a handful of seeds and a few hundred
-training steps, so it finishes in minutes (CI runs it at its smallest:
-``--train-seeds 2 --eval-seeds 1 --steps 20``). Everything goes under
-``OUT/<env>/<profile>/`` (default OUT ``logs/reproduce``); the shipped ``models/``
+Profiles: ``paper`` uses the scenario files' full seed ranges: 600 training maps for
+J-Intersection, 200 for Ring-Office, 300 for Parallel-Hallway (the paper: 500) and 500
+for ``parallel_blocked``; 100 evaluation maps (``parallel_blocked``: 250); the
+scenario's V_I recipe (the first ``datagen.voi_maps`` training maps, every
+``datagen.voi_every``-th replan) and the recipe's training configs. ``quick`` uses a
+handful of seeds and a few hundred training steps, so it finishes in minutes (CI runs
+it at its smallest: ``--train-seeds 2 --eval-seeds 1 --steps 20``). Everything goes
+under ``OUT/<env>/<profile>/`` (default OUT ``logs/reproduce``); the shipped ``models/``
 are never overwritten.
 """
 
@@ -87,8 +84,6 @@ class Seeds:
     train: str
     voi: str
     eval: str
-    extra_lsp: range
-    extra_voi: range
 
 
 def _seed_range(full: tuple[int, int], count: int | None) -> str:
@@ -96,40 +91,12 @@ def _seed_range(full: tuple[int, int], count: int | None) -> str:
     return f"{a}:{b if count is None else min(b, a + count)}"
 
 
-def _span(seeds: str) -> range:
-    a, b = (int(x) for x in seeds.split(":"))
-    return range(a, b)
-
-
-def extra_seed_ranges(main: range, voi: range, per_map: float) -> tuple[range, range]:
-    """``datagen.extra_maps`` seeds: ``round(per_map * len(main))`` right after the main
-    maps, and the first ``round(per_map * len(voi))`` of those for the V_I data."""
-    n = round(per_map * len(main))
-    extra = range(main.stop, main.stop + n)
-    return extra, extra[: min(n, round(per_map * len(voi)))]
-
-
 def plan_seeds(scenario: Scenario, profile: Profile) -> Seeds:
     """The profile's share of the scenario's training, V_I and evaluation seeds."""
     train = _seed_range(scenario.seeds.train, profile.train_seeds)
     voi_maps = [n for n in (profile.train_seeds, scenario.datagen.voi_maps) if n is not None]
     voi = _seed_range(scenario.seeds.train, min(voi_maps) if voi_maps else None)
-    extra = scenario.datagen.extra_maps
-    extra_lsp, extra_voi = extra_seed_ranges(
-        _span(train), _span(voi), extra.per_map if extra else 0.0
-    )
-    return Seeds(train, voi, _seed_range(scenario.seeds.eval, profile.eval_seeds),
-                 extra_lsp, extra_voi)  # fmt: skip
-
-
-def _extra_argv(scenario: Scenario, seeds: range) -> list[str]:
-    """Datagen arguments for the extra maps (none if the scenario has none or ``seeds`` is
-    empty): their seed range and one ``--set`` per world parameter."""
-    extra = scenario.datagen.extra_maps
-    if extra is None or len(seeds) == 0:
-        return []
-    sets = [a for k, v in extra.params.items() for a in ("--set", f"environment.params.{k}={v}")]
-    return ["--seeds", f"{seeds.start}:{seeds.stop}", *sets]
+    return Seeds(train, voi, _seed_range(scenario.seeds.eval, profile.eval_seeds))
 
 
 class StepFailedError(RuntimeError):
@@ -155,16 +122,12 @@ def _train_config(config: str, data: Path, out: Path, steps: int | None, dest: P
     return str(dest)
 
 
-def _datagen(kind: str, scenario_file: str, scenario: Scenario, seeds: str, extra: range,
-             data: Path, base_argv: list[str]) -> None:  # fmt: skip
-    """The main maps of ``kind``'s data, then the scenario's extra maps into the same folder."""
+def _datagen(kind: str, scenario_file: str, seeds: str, data: Path, base_argv: list[str]) -> None:
+    """``kind``'s data on the maps ``seeds`` into ``data``."""
     from lsp_aig_mj.datagen.__main__ import main as datagen_main
 
     _step(f"datagen {kind}", [scenario_file, *base_argv, "--seeds", seeds, "--out", str(data)],
           datagen_main)  # fmt: skip
-    if more := _extra_argv(scenario, extra):
-        _step(f"datagen {kind}", [scenario_file, *base_argv, *more, "--out", str(data)],
-              datagen_main)  # fmt: skip
 
 
 def _train(kind: str, config: str, root: Path, model: Path, steps: int | None) -> None:
@@ -199,11 +162,11 @@ def reproduce_env(
     def lap(name: str) -> None:
         times[name] = time.perf_counter() - t0 - sum(times.values())
 
-    _datagen("lsp", scenario_file, scenario, seeds.train, seeds.extra_lsp, root / "data/lsp", w)
+    _datagen("lsp", scenario_file, seeds.train, root / "data/lsp", w)
     lap("datagen_lsp_s")
     _train("lsp", recipe.lsp_config, root, lsp_model, profile.lsp_steps)
     lap("train_lsp_s")
-    _datagen("voi", scenario_file, scenario, seeds.voi, seeds.extra_voi, root / "data/voi",
+    _datagen("voi", scenario_file, seeds.voi, root / "data/voi",
              ["--labels", "voi", "--model", str(lsp_model), *w])  # fmt: skip
     lap("datagen_voi_s")
     _train("voi", recipe.voi_config, root, voi_model, profile.voi_steps)
@@ -213,25 +176,19 @@ def reproduce_env(
                    "--set", f"planner.models.voi={voi_model}", "--set", "logging.enabled=false",
                    *w], eval_main)  # fmt: skip
     lap("eval_s")
-    summary = _summary(env, profile_name, scenario, seeds, root, time.perf_counter() - t0, times)
+    summary = _summary(env, profile_name, seeds, root, time.perf_counter() - t0, times)
     (root / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 
 
-def _summary(env: str, profile_name: str, scenario: Scenario, seeds: Seeds, root: Path,
-             wall_s: float, times: dict[str, float]) -> dict:  # fmt: skip
+def _summary(env: str, profile_name: str, seeds: Seeds, root: Path, wall_s: float,
+             times: dict[str, float]) -> dict:  # fmt: skip
     """What ``reproduce.json`` records: the seeds each step used and the step times."""
-    extra = scenario.datagen.extra_maps
     return {
         "environment": env,
         "profile": profile_name,
         "train_seeds": seeds.train,
         "voi_seeds": seeds.voi,
-        "extra_maps": None if extra is None else {
-            "params": extra.params,
-            "lsp_seeds": [seeds.extra_lsp.start, seeds.extra_lsp.stop],
-            "voi_seeds": [seeds.extra_voi.start, seeds.extra_voi.stop],
-        },
         "eval_seeds": seeds.eval,
         "wall_time_s": round(wall_s, 1),
         "step_times_s": {k: round(v, 1) for k, v in times.items()},

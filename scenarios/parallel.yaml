@@ -1,25 +1,29 @@
-# Parallel-Hallway: 200 x 210 cells, 3 hallways, as the lab's generator
-# (RAIL-group/RAIL-group-software, modules/lsp_gnn/lsp_gnn/environments/parallel_hallway.py),
-# with the paper's single blue map room at one end of the top hallway. No view blocks
-# in the red rooms (block_margin_cells: 10): a doorway shows whether a room goes
-# through, which gives the paper's balance (Table I: Map-seeker level with Naive);
-# with the lab's blocks (its add_blocks; scenarios/parallel_blocked.yaml) the map room
-# is worth far more than in the paper (README, Results).
+# Parallel-Hallway as the paper describes it (Sec. V): 200 x 210 cells, three parallel
+# hallways with red rooms, as the lab's generator (RAIL-group/RAIL-group-software,
+# modules/lsp_gnn/lsp_gnn/environments/parallel_hallway.py), with its view blocks
+# (add_blocks; block_margin_cells: 7) so a passage and a dead end look the same from the
+# doorway, and the paper's one blue map room at an end of the top hallway.
+# The start and goal take the lab's columns (start at column <= 50, goal at >= 140,
+# shortest path >= 220 cells), but the start's hallway is drawn: the top one (the map
+# room's) half the time, the middle or bottom one a quarter each, and the goal lies in
+# another hallway (start: any_hallway). With the lab's rule alone (start always in the
+# map room's hallway) Map-seeker costs 0.68 of Naive; with this draw 0.97 (Table I:
+# 1.02; README, Results). Run: python -m lsp_aig_mj.run scenarios/parallel.yaml
 name: parallel
 environment:
   name: parallel
   params:
-    block_margin_cells: 10
+    start: any_hallway
+    block_margin_cells: 7
 seeds:
   run: [0]
-  train: [0, 500]
-  eval: [10000, 10250]
+  train: [0, 300]  # the paper: 500; 300 maps give P_S a val AUC of 0.98
+  eval: [10000, 10100]
 planner:
   name: lsp_aig  # the main job: LSP-AIG (needs both models below; README, Results)
   models:
     # Networks on goal-offset graphs (datagen.graph below; not in the paper),
-    # trained on this world, near-goal maps included (datagen.extra_maps below;
-    # scenarios/train/parallel_{lsp,voi}.yaml).
+    # trained on this world (scenarios/train/parallel_{lsp,voi}.yaml).
     lsp: models/parallel/lsp_gnn.pt
     voi: models/parallel/voi.pt
 robot:
@@ -61,13 +65,6 @@ render:
 datagen:
   voi_maps: 120  # V_I data on the first 120 training maps (as models/parallel/voi.pt)
   voi_every: 5  # one label per 2 m step, as ring
-  # Training maps also start near the goal (start and goal in the bottom and middle
-  # hallways, either way round), half a map per main map: the lab's top-to-bottom rule
-  # alone puts no training goal in the middle hallway, and networks trained on it give
-  # every frontier P_S ~ 0 there (experiments/map_room/README.md). reproduce adds them.
-  extra_maps:
-    params: {start: near_goal}
-    per_map: 0.5
   graph:
     # Each node's (dx, dy) from the goal: which side of the goal's row a room
     # lies on (below the bottom hallway: always a dead end). The paper's 7

@@ -378,17 +378,6 @@ def test_run_help_works():
     assert "SCENARIO" in res.stdout.upper() and "--set" in res.stdout
 
 
-def test_extra_maps_params_are_checked_against_the_environment() -> None:
-    """``datagen.extra_maps.params`` go to the same world generator: a value it refuses is
-    one line naming the field when the scenario loads."""
-    scenario = ROOT / "scenarios" / "parallel.yaml"
-    assert load_scenario(scenario).datagen.extra_maps.params == {"start": "near_goal"}
-    with pytest.raises(ConfigError, match=r"datagen: .*extra_maps.params: start 'bogus'"):
-        load_scenario(scenario, overrides=["datagen.extra_maps.params.start=bogus"])
-    with pytest.raises(ConfigError, match=r"datagen.extra_maps.per_map"):
-        load_scenario(scenario, overrides=["datagen.extra_maps.per_map=0"])
-
-
 # ------------------------------------------- values that pass the schema but would fail later
 
 

@@ -228,12 +228,15 @@ def test_run_refuses_map_seeker_outside_parallel_hallway(tmp_path, capsys):
 # ------------------------------------------------------------- near-goal scenario
 
 
-def test_near_goal_scenario_is_parallel_plus_the_start_parameter():
+def test_near_goal_scenario_is_parallel_with_the_start_near_the_goal():
     base = yaml.safe_load(PARALLEL.read_text())
     near = yaml.safe_load(NEAR_GOAL.read_text())
     assert near["name"] == "parallel_near_goal"
-    assert base["environment"] == {"name": "parallel", "params": {"block_margin_cells": 10}}
-    params = {"start": "near_goal", "block_margin_cells": 10}
+    assert base["environment"] == {
+        "name": "parallel",
+        "params": {"start": "any_hallway", "block_margin_cells": 7},
+    }
+    params = {"start": "near_goal", "block_margin_cells": 7}
     assert near["environment"] == {"name": "parallel", "params": params}
     strip = ("name", "environment")
     assert {k: v for k, v in near.items() if k not in strip} == {
@@ -242,9 +245,9 @@ def test_near_goal_scenario_is_parallel_plus_the_start_parameter():
     assert load_scenario(NEAR_GOAL).environment.params == params
 
 
-def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models():
-    """``parallel_blocked.yaml``: the lab generator's blocks (margin 7, the generator's
-    default) and the models trained on that world; everything else as parallel.yaml."""
+def test_blocked_scenario_is_parallel_with_the_labs_start_rule_and_its_models():
+    """``parallel_blocked.yaml``: the lab generator's world as it is (its blocks, its start
+    in the map room's hallway) with the models trained on it; the rest as parallel.yaml."""
     base = yaml.safe_load(PARALLEL.read_text())
     blocked = yaml.safe_load((ROOT / "scenarios" / "parallel_blocked.yaml").read_text())
     assert blocked["name"] == "parallel_blocked"
@@ -253,12 +256,10 @@ def test_blocked_scenario_is_parallel_with_the_labs_view_blocks_and_its_models()
         "lsp": "models/parallel_blocked/lsp_gnn.pt",
         "voi": "models/parallel_blocked/voi.pt",
     }
-    strip = ("name", "environment", "planner", "datagen")
+    strip = ("name", "environment", "planner", "seeds")
     assert {k: v for k, v in blocked.items() if k not in strip} == {
         k: v for k, v in base.items() if k not in strip
     }
-    # Its models were trained on the top-to-bottom rule alone: no near-goal maps.
-    assert blocked["datagen"] == {k: v for k, v in base["datagen"].items() if k != "extra_maps"}
     assert {k: v for k, v in blocked["planner"].items() if k != "models"} == {
         k: v for k, v in base["planner"].items() if k != "models"
     }

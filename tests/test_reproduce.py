@@ -48,45 +48,6 @@ def test_a_failed_step_ends_with_one_line_and_exit_1(tmp_path, monkeypatch, caps
     assert len(err) == 1 and "datagen lsp exited with 1" in err[0] and "resume" in err[0]
 
 
-def test_extra_seed_ranges_by_hand() -> None:
-    """The shipped Parallel-Hallway recipe: 300 maps + 0.5 per map -> 300:450, and the
-    V_I data's 120 maps + the first 60 of those -> 300:360."""
-    assert reproduce.extra_seed_ranges(range(0, 300), range(0, 120), 0.5) == (
-        range(300, 450), range(300, 360),
-    )  # fmt: skip
-    assert reproduce.extra_seed_ranges(range(0, 2), range(0, 2), 0.5) == (
-        range(2, 3), range(2, 3),
-    )  # fmt: skip
-    assert reproduce.extra_seed_ranges(range(0, 6), range(0, 6), 0.0) == (range(6, 6),) * 2
-
-
-@pytest.mark.e2e
-def test_parallel_reproduction_adds_the_near_goal_maps(tmp_path, monkeypatch) -> None:
-    """``scenarios/parallel.yaml``'s ``datagen.extra_maps``: after the main datagen runs
-    (LSP 0:6, V_I 0:6 in the quick profile) come the near-goal maps 6:9 in the same
-    folders. The steps are recorded, not run."""
-    from lsp_aig_mj import train
-    from lsp_aig_mj.datagen import __main__ as datagen_cli
-    from lsp_aig_mj.eval import __main__ as eval_cli
-
-    gens: list[list[str]] = []
-    monkeypatch.setattr(datagen_cli, "main", lambda argv: gens.append(argv) or 0)
-    for module in (train, eval_cli):
-        monkeypatch.setattr(module, "main", lambda argv: 0)
-    summary = reproduce.reproduce_env(
-        "parallel", "quick", reproduce.PROFILES["quick"], tmp_path, workers=1
-    )
-    assert all(c[0].endswith("scenarios/parallel.yaml") for c in gens)
-    seeds = [(c[c.index("--seeds") + 1], "--labels" in c, "environment.params.start=near_goal"
-              in c) for c in gens]  # fmt: skip
-    assert seeds == [("0:6", False, False), ("6:9", False, True), ("0:6", True, False),
-                     ("6:9", True, True)]  # fmt: skip
-    assert all(c[c.index("--out") + 1].endswith(("data/lsp", "data/voi")) for c in gens)
-    assert summary["extra_maps"] == {
-        "params": {"start": "near_goal"}, "lsp_seeds": [6, 9], "voi_seeds": [6, 9],
-    }  # fmt: skip
-
-
 @pytest.mark.e2e
 def test_backend_ray_reaches_datagen_and_eval(tmp_path, monkeypatch) -> None:
     """``reproduce --backend ray --address A`` hands the engine to every datagen and eval

@@ -1,13 +1,8 @@
 # LSP-GNN for Parallel-Hallway (scenarios/parallel.yaml, parallel_near_goal.yaml):
-# goal-offset node features (the scenario's datagen.graph), trained on both start
-# rules: 300 maps with the lab's rule (start in the top hallway, goal in the bottom
-# one) and 150 near-goal maps (start and goal in the bottom and middle hallways,
-# either way round; the scenario's datagen.extra_maps).
+# goal-offset node features (the scenario's datagen.graph), 300 maps of the shipped
+# world (starts in all three hallways, so near-goal starts are in the data).
 #   python -m lsp_aig_mj.train scenarios/train/parallel_lsp.yaml
-# Data (the second command adds to the first one's folder):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
-#   python -m lsp_aig_mj.datagen scenarios/parallel_near_goal.yaml --seeds 300:450
-#     --workers 2 --out data/parallel/lsp
+# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --seeds 0:300 --workers 2
 environment: parallel
 kind: lsp
 data: data/parallel/lsp

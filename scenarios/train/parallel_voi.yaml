@@ -1,13 +1,9 @@
 # V_I network for LSP-AIG on Parallel-Hallway (scenarios/parallel.yaml,
 # parallel_near_goal.yaml), labelled under the base policy models/parallel/lsp_gnn.pt
-# on both start rules (120 maps with the lab's rule, 60 near-goal maps):
+# on the first 120 training maps:
 #   python -m lsp_aig_mj.train scenarios/train/parallel_voi.yaml
-# Data (the second command adds to the first one's folder):
-#   python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi
-#     --model models/parallel/lsp_gnn.pt --seeds 0:120 --voi-every 5 --workers 2
-#   python -m lsp_aig_mj.datagen scenarios/parallel_near_goal.yaml --labels voi
-#     --model models/parallel/lsp_gnn.pt --seeds 300:360 --voi-every 5 --workers 2
-#     --out data/parallel/voi
+# Data: python -m lsp_aig_mj.datagen scenarios/parallel.yaml --labels voi
+#   --model models/parallel/lsp_gnn.pt --seeds 0:120 --voi-every 5 --workers 2
 environment: parallel
 kind: voi
 data: data/parallel/voi

@@ -2,9 +2,11 @@
 kinematic, into ``tests/data/recorded_costs.json`` (what ``test_recorded_costs`` checks).
 
 Run it before a change that must not change behaviour, and commit the file with the
-commit it was recorded on (2 workers; the physics half takes ~30 min here):
+commit it was recorded on (2 workers; the physics half takes ~30 min here). Naming
+scenarios re-records only theirs (a scenario whose world or models changed) and keeps
+the others' records; ``commits`` says which commit recorded each scenario:
 
-    python tests/data/record_costs.py
+    python tests/data/record_costs.py [SCENARIO ...]
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import json
 import multiprocessing as mp
 import subprocess
+import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -46,18 +49,36 @@ def one_trial(job: tuple[str, str, int, str]) -> dict:
             "cost_m": s["cost_m"], "termination": s["termination"]}  # fmt: skip
 
 
-def main() -> None:
+def main(names: list[str]) -> None:
     from lsp_aig_mj.config import load_scenario
 
-    jobs = [(name, planner, seed, mode) for mode in MODES for name in SCENARIOS
-            for planner in planners_of(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))
-            for seed in SEEDS]  # fmt: skip
+    unknown = sorted(set(names) - set(SCENARIOS))
+    if unknown:
+        sys.exit(f"record_costs: unknown scenario(s) {unknown}; shipped: {list(SCENARIOS)}")
+    chosen = names or list(SCENARIOS)
+    every = [(name, planner, seed, mode) for mode in MODES for name in SCENARIOS
+             for planner in planners_of(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))
+             for seed in SEEDS]  # fmt: skip
+    jobs = [job for job in every if job[0] in chosen]
     with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
         trials = list(pool.map(one_trial, jobs))
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()  # fmt: skip
-    OUT.write_text(json.dumps({"commit": commit, "trials": trials}, indent=1) + "\n")
+    old = json.loads(OUT.read_text()) if names and OUT.exists() else {"commits": {}, "trials": []}
+    kept = [t for t in old["trials"] if t["scenario"] not in chosen]
+    commits = {**old["commits"], **dict.fromkeys(chosen, commit)}
+    order = {job: i for i, job in enumerate(every)}
+    trials = sorted(
+        kept + trials, key=lambda t: order[t["scenario"], t["planner"], t["seed"], t["mode"]]
+    )
+    record = {"commits": {n: commits[n] for n in SCENARIOS},
+              "recorded_with": "tests/data/record_costs.py's jobs, run on each scenario's "
+                               "commit (trial.TrialSpec / run_trial; cost_m to 9 decimals)",
+              "trials": trials}  # fmt: skip
+    tmp = OUT.with_suffix(".tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    tmp.replace(OUT)
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
