@@ -475,7 +475,7 @@ def test_signal_stops_the_trial_cleanly(tmp_path, signum):
     assert "Traceback" not in stderr
     summary = json.loads((mcap.parent / "summary.json").read_text())
     assert summary["termination"] == "interrupted" and summary["success"] is False
-    assert 0 < summary["sim_time_s"] < 130  # parallel seed 0 needs ~239 s to the goal
+    assert 0 < summary["sim_time_s"] < 100  # parallel seed 0 needs ~110 s to the goal
     assert [json.loads(line) for line in stdout.splitlines()] == [summary]
     assert not (tmp_path / "parallel" / "naive-seed1").exists(), "the batch must stop"
     log = decode_log(mcap)
