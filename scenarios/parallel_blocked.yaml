@@ -1,9 +1,11 @@
 # Parallel-Hallway as the lab's generator makes it (RAIL-group/RAIL-group-software,
 # modules/lsp_gnn/lsp_gnn/environments/parallel_hallway.py): a view block in every red
 # room (its add_blocks; environment.params.block_margin_cells: 7), so only entering a
-# room shows whether it goes through. Here the map room is worth far more than in the
+# room shows whether it goes through, and its start rule: start in the top hallway, with
+# the map room, goal in the bottom one. Here the map room is worth far more than in the
 # paper (Map-seeker 26% below Naive; Table I: 2% above) and Map-seeker beats LSP-AIG
-# (README, Results). Otherwise as parallel.yaml, with the models trained on this world.
+# (README, Results); parallel.yaml draws the start's hallway instead. Otherwise as
+# parallel.yaml, with the models trained on this world.
 # Run: python -m lsp_aig_mj.run scenarios/parallel_blocked.yaml
 name: parallel_blocked
 environment:
