@@ -6,9 +6,10 @@
 # The start and goal take the lab's columns (start at column <= 50, goal at >= 140,
 # shortest path >= 220 cells), but the start's hallway is drawn: the top one (the map
 # room's) half the time, the middle or bottom one a quarter each, and the goal lies in
-# another hallway (start: any_hallway). With the lab's rule alone (start always in the
-# map room's hallway) Map-seeker costs 0.68 of Naive; with this draw 0.97 (Table I:
-# 1.02; README, Results). Run: python -m lsp_aig_mj.run scenarios/parallel.yaml
+# another hallway (start: any_hallway). On validation seeds Map-seeker costs 0.68 of
+# Naive with the lab's rule alone (start always in the map room's hallway) and 0.97 with
+# this draw; on the evaluation seeds 1.03 (Table I: 1.02; README, Results).
+# Run: python -m lsp_aig_mj.run scenarios/parallel.yaml
 name: parallel
 environment:
   name: parallel

@@ -19,12 +19,13 @@ means largest y, where pictures (y up) show it:
   ("place blocks to obscure the view inside rooms", a 15 x 15 dilation of the
   non-room cells). A 20 x 28 room is a 7-cell ring around a 6 x 14 block, so
   the doorway does not show whether a room has a second door: the robot has to
-  walk round the block to find out. ``block_margin_cells`` sets the ring; the
-  shipped ``scenarios/parallel.yaml`` uses 10: no block (README, Results).
+  walk round the block to find out. ``block_margin_cells`` sets the ring (10:
+  no block); the shipped scenarios use the lab's 7.
 - One end room of the top hallway (left or right, 50/50) is the BLUE
   ``map_room``; it never holds the start or the goal. ``info["hallway_rows"]``
   lists each hallway's ``[row0, row1)`` by increasing y; the last is the top one.
-- Start: a free hallway cell of the TOP hallway (the map room's); goal: a free
+- Start (``start="any"``, ``scenarios/parallel_blocked.yaml``): a free hallway
+  cell of the TOP hallway (the map room's); goal: a free
   hallway cell of the BOTTOM hallway whose shortest path from the start is
   >= 220 cells. This is the lab's rule: its ``get_start_goal_poses`` draws the
   start from hallway cells with first grid index <= 50 and the goal from those
@@ -38,7 +39,8 @@ means largest y, where pictures (y up) show it:
   (the top one, the map room's, half the time) and the goal's from the other
   two. A trial may then start beside the goal's hallway, as in the paper's
   near-goal example, or two passages from the map room, which makes the map
-  room a gamble that pays on some maps only (experiments/parallel_balance).
+  room a gamble that pays on some maps only (``scenarios/parallel.yaml``;
+  experiments/parallel_balance).
 """
 
 from __future__ import annotations

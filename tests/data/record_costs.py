@@ -64,14 +64,16 @@ def main(names: list[str]) -> None:
         trials = list(pool.map(one_trial, jobs))
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()  # fmt: skip
-    old = json.loads(OUT.read_text()) if names and OUT.exists() else {"commits": {}, "trials": []}
+    old = json.loads(OUT.read_text()) if names and OUT.exists() else {"trials": []}
     kept = [t for t in old["trials"] if t["scenario"] not in chosen]
-    commits = {**old["commits"], **dict.fromkeys(chosen, commit)}
+    # An older file names one commit for every scenario.
+    before = old.get("commits") or dict.fromkeys(SCENARIOS, old.get("commit"))
+    commits = {**before, **dict.fromkeys(chosen, commit)}
     order = {job: i for i, job in enumerate(every)}
     trials = sorted(
         kept + trials, key=lambda t: order[t["scenario"], t["planner"], t["seed"], t["mode"]]
     )
-    record = {"commits": {n: commits[n] for n in SCENARIOS},
+    record = {"commits": {n: commits.get(n) for n in SCENARIOS},
               "recorded_with": "tests/data/record_costs.py's jobs, run on each scenario's "
                                "commit (trial.TrialSpec / run_trial; cost_m to 9 decimals)",
               "trials": trials}  # fmt: skip
