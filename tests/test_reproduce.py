@@ -49,6 +49,34 @@ def test_a_failed_step_ends_with_one_line_and_exit_1(tmp_path, monkeypatch, caps
 
 
 @pytest.mark.e2e
+def test_parallel_reproduction_follows_the_shipped_recipe(tmp_path, monkeypatch) -> None:
+    """``reproduce parallel``: one LSP and one V_I datagen run of ``scenarios/parallel.yaml``
+    (quick profile: maps 0:6 each, V_I under the model just trained), then the eval of all
+    four planners on the scenario's first evaluation seeds. The steps are recorded, not run."""
+    from lsp_aig_mj import train
+    from lsp_aig_mj.datagen import __main__ as datagen_cli
+    from lsp_aig_mj.eval import __main__ as eval_cli
+
+    gens: list[list[str]] = []
+    evals: list[list[str]] = []
+    monkeypatch.setattr(datagen_cli, "main", lambda argv: gens.append(argv) or 0)
+    monkeypatch.setattr(eval_cli, "main", lambda argv: evals.append(argv) or 0)
+    monkeypatch.setattr(train, "main", lambda argv: 0)
+    summary = reproduce.reproduce_env(
+        "parallel", "quick", reproduce.PROFILES["quick"], tmp_path, workers=1
+    )
+    assert all(c[0].endswith("scenarios/parallel.yaml") for c in gens + evals)
+    steps = [(c[c.index("--seeds") + 1], "--labels" in c, c[c.index("--out") + 1]) for c in gens]
+    assert [(seeds, voi) for seeds, voi, _ in steps] == [("0:6", False), ("0:6", True)]
+    assert steps[0][2].endswith("data/lsp") and steps[1][2].endswith("data/voi")
+    assert gens[1][gens[1].index("--model") + 1].endswith("models/lsp_gnn.pt")
+    (ev,) = evals
+    assert ev[ev.index("--planners") + 1] == "naive,lsp_gnn,lsp_aig,map_seeker"
+    assert ev[ev.index("--seeds") + 1] == "10000:10004"
+    assert summary["train_seeds"] == summary["voi_seeds"] == "0:6"
+
+
+@pytest.mark.e2e
 def test_backend_ray_reaches_datagen_and_eval(tmp_path, monkeypatch) -> None:
     """``reproduce --backend ray --address A`` hands the engine to every datagen and eval
     step (the steps are recorded, not run)."""
