@@ -6,9 +6,8 @@ For each map of seeds ``A:B`` of ``scenarios/parallel.yaml`` that starts in the 
 hallway within ``--max-dist-m`` of the map room's end (column distance from the start
 to the hallway's end), on the first labelled graph of its trial in the V_I datagen
 folder ``DATA``: whether a blue cell is in view, and over the non-goal frontiers
-inside the map room or within 10 m of its end of the top hallway (``hallway_end``
-alone misses frontiers in the parts of the end room beside the hallway's rows) the
-largest V_I prediction of
+inside the map room or within 10 m of its end of the top hallway (``hallway_end``)
+the largest V_I prediction of
 ``models/parallel/voi.pt`` and the largest label. README.md beside this file has the
 measured answer.
 """
@@ -62,10 +61,7 @@ def near_starts(data: str, seeds: range, max_dist_m: float) -> list[tuple]:
         with torch.inference_mode():
             pred = model(s["x"], s["edge_index"], s["edge_attr"])[:, 0].numpy()[keep]
         offset_m = x[keep, NUM_NODE_FEATURES : NUM_NODE_FEATURES + 2] * GOAL_OFFSET_SCALE_M
-        xy_m = offset_m + np.asarray(world.goal_xy_m)
-        rc = np.round(xy_m[:, ::-1] / world.resolution_m).astype(int)
-        in_room = np.array([world.map_room.contains_cell(tuple(c)) for c in rc], dtype=bool)
-        at_end = in_room | (hallway_end(world, xy_m) == 1)
+        at_end = hallway_end(world, offset_m + np.asarray(world.goal_xy_m)) == 1
         label = s["vi"].numpy()[keep]
         rows.append((seed, dist_m, bool((x[:, BLUE] > 0.5).any()),
                      float(pred[at_end].max()) if at_end.any() else None,

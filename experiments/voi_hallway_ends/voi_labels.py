@@ -101,15 +101,23 @@ def _means(k: np.ndarray, pred: np.ndarray, label: np.ndarray) -> dict:
 
 
 def hallway_end(world, xy_m: np.ndarray) -> np.ndarray:
-    """Per point: 1 near the map room's end of the top hallway, -1 near the other end."""
+    """Per point: 1 near the map room's end of the top hallway (within ``END_RADIUS_M``
+    along it, or inside the map room, which is wider than the hallway), -1 near the
+    other end (the same for the end room there), 0 elsewhere."""
     res = world.resolution_m
     row0, row1 = world.info["hallway_rows"][-1]
     in_top = (xy_m[:, 1] >= (row0 - 2) * res) & (xy_m[:, 1] < (row1 + 2) * res)
-    map_x = world.map_room.centre_rc[1] * res
+    room = world.map_room
+    map_x = room.centre_rc[1] * res
     other_x = world.size_m[0] - map_x  # the layout is symmetric about the middle column
+    r, c = xy_m[:, 1] / res, xy_m[:, 0] / res
+    rows_in = (r >= room.row0 - 0.5) & (r < room.row1 - 0.5)
+    width = world.shape_cells[1]
+    in_map_room = rows_in & (c >= room.col0 - 0.5) & (c < room.col1 - 0.5)
+    in_other_room = rows_in & (c >= width - room.col1 - 0.5) & (c < width - room.col0 - 0.5)
     out = np.zeros(len(xy_m), dtype=int)
-    out[in_top & (np.abs(xy_m[:, 0] - map_x) < END_RADIUS_M)] = 1
-    out[in_top & (np.abs(xy_m[:, 0] - other_x) < END_RADIUS_M)] = -1
+    out[(in_top & (np.abs(xy_m[:, 0] - map_x) < END_RADIUS_M)) | in_map_room] = 1
+    out[(in_top & (np.abs(xy_m[:, 0] - other_x) < END_RADIUS_M)) | in_other_room] = -1
     return out
 
 
