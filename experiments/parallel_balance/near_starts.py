@@ -8,13 +8,16 @@ to the hallway's end), on the first labelled graph of its trial in the V_I datag
 folder ``DATA``: whether a blue cell is in view, and over the non-goal frontiers
 inside the map room or within 10 m of its end of the top hallway (``hallway_end``)
 the largest V_I prediction of
-``models/parallel/voi.pt`` and the largest label. README.md beside this file has the
-measured answer.
+``models/parallel/voi.pt`` and the largest label; and the base policy's whole-trial
+excess, its trial's cost over the shortest path (``DATA/trials/seed_N/summary.json``),
+what knowing the map from the start could have saved it. README.md beside this file
+has the measured answer.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -31,7 +34,8 @@ from lsp_aig_mj.worlds.parallel import HALLWAY_COLS, hallway_index  # noqa: E402
 
 
 def near_starts(data: str, seeds: range, max_dist_m: float) -> list[tuple]:
-    """(seed, start distance m, blue in view, largest prediction, largest label, frontiers)."""
+    """(seed, start distance m, blue in view, largest prediction, largest label, frontiers,
+    the trial's cost over its shortest path in m)."""
     import torch
 
     from lsp_aig_mj.learning.dataset import load_samples
@@ -63,10 +67,13 @@ def near_starts(data: str, seeds: range, max_dist_m: float) -> list[tuple]:
         offset_m = x[keep, NUM_NODE_FEATURES : NUM_NODE_FEATURES + 2] * GOAL_OFFSET_SCALE_M
         at_end = hallway_end(world, offset_m + np.asarray(world.goal_xy_m)) == 1
         label = s["vi"].numpy()[keep]
+        trial = json.loads(
+            (Path(data) / "trials" / f"seed_{seed:06d}" / "summary.json").read_text()
+        )
         rows.append((seed, dist_m, bool((x[:, BLUE] > 0.5).any()),
                      float(pred[at_end].max()) if at_end.any() else None,
                      float(label[at_end].max()) if at_end.any() else None,
-                     int(at_end.sum())))  # fmt: skip
+                     int(at_end.sum()), trial["cost_m"] - trial["shortest_path_m"]))  # fmt: skip
     return sorted(rows, key=lambda r: r[1])
 
 
@@ -79,12 +86,16 @@ def main() -> int:
     a, b = (int(v) for v in args.seeds.split(":"))
     print(
         "| seed | start to the map room's end | blue in view | V_I predicted | V_I label "
-        "| frontiers |"
+        "| frontiers | base trial's cost over the shortest path |"
     )
-    print("| ---: | ---: | --- | ---: | ---: | ---: |")
-    for seed, dist_m, blue, pred, label, n in near_starts(args.data, range(a, b), args.max_dist_m):
+    print("| ---: | ---: | --- | ---: | ---: | ---: | ---: |")
+    rows = near_starts(args.data, range(a, b), args.max_dist_m)
+    for seed, dist_m, blue, pred, label, n, excess_m in rows:
         fmt = lambda v: "-" if v is None else f"{v:.1f}"  # noqa: E731
-        print(f"| {seed} | {dist_m:.1f} m | {blue} | {fmt(pred)} | {fmt(label)} | {n} |")
+        print(
+            f"| {seed} | {dist_m:.1f} m | {blue} | {fmt(pred)} | {fmt(label)} | {n} "
+            f"| {excess_m:.1f} |"
+        )
     return 0
 
 
