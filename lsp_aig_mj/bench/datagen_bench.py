@@ -34,6 +34,11 @@ try:
     load_kernels()
 except ImportError:
     pass
+try:
+    from lsp_aig_mj.learning.inference import load_kernel
+    load_kernel()
+except ImportError:
+    pass
 load_s = time.perf_counter() - t0
 from lsp_aig_mj.config import load_scenario
 from lsp_aig_mj.datagen import generate_seed

@@ -12,6 +12,11 @@ of (:func:`field_floor_ms`). Learned planners take their models from the scenari
 (:mod:`lsp_aig_mj.planning.timing`): the mean milliseconds per replan of each part,
 and ``other`` for what the parts do not cover (the trial loop's own share of the
 timed call), so the parts add up to ``replan_ms_mean``.
+
+``network_ms``: per network of the scenario, the median ms of one forward pass on the
+graphs the learned planners built in these trials, in torch-geometric and compiled
+(:mod:`lsp_aig_mj.learning.inference`, what the planners run), and the largest
+difference of their outputs.
 """
 
 from __future__ import annotations
@@ -33,11 +38,16 @@ class PartTimes(TrialObserver):
     def __init__(self) -> None:
         self.parts: list[dict[str, float]] = []
         self.total_ms: list[float] = []
+        self.graphs: list = []
+        """The learned planners' graphs (each once), for :func:`network_floor_ms`."""
 
     def on_plan(self, state, time_s, pose, plan, replan_ms) -> None:
         timer = getattr(state.planner, "timer", None)
         self.parts.append(dict(timer.ms) if timer is not None else {})
         self.total_ms.append(float(replan_ms))
+        graph = getattr(state.planner, "_last_outputs", (None,))[0]
+        if graph is not None and not any(graph is g for g in self.graphs[-1:]):
+            self.graphs.append(graph)
 
 
 def parts_summary(times: PartTimes) -> dict[str, float]:
@@ -57,6 +67,7 @@ def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> 
         }
     )
     figures: dict = {"env": scenario.environment.name, "seeds": seeds}
+    graphs: list = []
     with tempfile.TemporaryDirectory() as tmp:
         for planner in planners:
             p50, p95, sim_s, wall_s, ok = [], [], 0.0, 0.0, 0
@@ -78,12 +89,49 @@ def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> 
                 "success": ok / len(seeds),
                 "parts_ms": parts_summary(times),
             }
+            graphs += times.graphs
     from lsp_aig_mj.planning.lsp_search import search_timing_ms
 
     figures["search_ms_8"] = search_timing_ms(8)
     figures["search_ms_12"] = search_timing_ms(12)
     figures["field_ms"] = field_floor_ms(scenario, seeds[0])
+    if graphs:
+        figures["network_ms"] = network_floor_ms(scenario, graphs)
     return figures
+
+
+def network_floor_ms(scenario: Scenario, graphs: list, most: int = 200) -> dict[str, dict]:
+    """Per model of the scenario (``lsp``, ``voi``): median ms of one forward pass over
+    ``graphs`` (at most ``most`` of them, evenly spread), torch-geometric's and compiled,
+    and the largest absolute difference of their outputs."""
+    import torch
+
+    from lsp_aig_mj.learning.inference import CompiledGNN, prepare_graph
+    from lsp_aig_mj.learning.models import load_model
+
+    torch.set_num_threads(1)
+    graphs = [graphs[int(i)] for i in np.linspace(0, len(graphs) - 1, min(most, len(graphs)))]
+    out: dict[str, dict] = {}
+    for kind, path in scenario.planner.models.items():
+        model, _ = load_model(path, kind=kind)
+        compiled = CompiledGNN(model)
+        tensors = [tuple(torch.from_numpy(a) for a in (g.x, g.edge_index, g.edge_attr))
+                   for g in graphs]  # fmt: skip
+        times = {"torch_geometric": [], "compiled": []}
+        diff = 0.0
+        for g, t in zip(graphs, tensors, strict=True):
+            t0 = time.perf_counter()
+            with torch.inference_mode():
+                reference = model(*t).numpy()
+            t1 = time.perf_counter()
+            got = compiled(prepare_graph(g.x, g.edge_index, g.edge_attr))
+            t2 = time.perf_counter()
+            times["torch_geometric"].append(t1 - t0)
+            times["compiled"].append(t2 - t1)
+            diff = max(diff, float(np.abs(got - reference).max()))
+        out[kind] = {k: round(1e3 * float(np.median(v)), 3) for k, v in times.items()}
+        out[kind]["max_abs_diff"] = float(f"{diff:.3g}")
+    return out
 
 
 def field_floor_ms(scenario: Scenario, seed: int, repeats: int = 15) -> dict[str, float]:

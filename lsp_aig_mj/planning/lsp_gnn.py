@@ -64,24 +64,23 @@ class LspGnnPlanner(Planner):
         **params,
     ):
         super().__init__(**params)
-        import torch
-
+        from lsp_aig_mj.learning.inference import CompiledGNN
         from lsp_aig_mj.learning.models import ModelFileError, load_model
 
-        # Graphs of a few hundred nodes gain nothing from threads, and under CPU
-        # contention extra threads make GATv2's scatter several times slower.
-        torch.set_num_threads(1)
-        self.model, self.card = load_model(model_path, kind="lsp")
-        self.graph_params = _card_graph(model_path, self.card, self.model.arch.in_features)
+        model, self.card = load_model(model_path, kind="lsp")
+        self.graph_params = _card_graph(model_path, self.card, model.arch.in_features)
         """How this model's graphs are built (learning.graph.GRAPH_PARAMS)."""
+        # The networks run compiled (learning.inference): the same outputs as torch's.
+        self.model = CompiledGNN(model)
         self.voi_model = None
         if voi_model_path:
-            self.voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
-            voi_graph = _card_graph(voi_model_path, self.voi_card, self.voi_model.arch.in_features)
+            voi_model, self.voi_card = load_model(voi_model_path, kind="voi")
+            voi_graph = _card_graph(voi_model_path, self.voi_card, voi_model.arch.in_features)
             if voi_graph != self.graph_params:
                 raise ModelFileError(
                     _graph_mismatch(model_path, self.graph_params, voi_model_path, voi_graph)
                 )
+            self.voi_model = CompiledGNN(voi_model)
         self.max_frontiers = int(max_frontiers)
         self.switch_margin_m = float(switch_margin_m)
         """Keep the last chosen frontier while its Q is within this of the best (hysteresis)."""
@@ -127,9 +126,8 @@ class LspGnnPlanner(Planner):
         self, partial_map: PartialMap, frontiers, goal_xy_m, robot_xy_m, planning_grid=None
     ) -> dict[int, dict]:
         """Network estimates per frontier id (one forward pass per network)."""
-        import torch
-
         from lsp_aig_mj.learning.graph import build_graph
+        from lsp_aig_mj.learning.inference import prepare_graph
 
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
@@ -141,14 +139,9 @@ class LspGnnPlanner(Planner):
             # would the networks.
             _, out, vi = self._last_outputs
         else:
-            x = torch.from_numpy(graph.x)
-            ei = torch.from_numpy(graph.edge_index)
-            ea = torch.from_numpy(graph.edge_attr)
-            vi = None
-            with torch.inference_mode():
-                out = self.model(x, ei, ea).numpy()
-                if self.voi_model is not None:
-                    vi = self.voi_model(x, ei, ea).numpy()[:, 0]
+            inputs = prepare_graph(graph.x, graph.edge_index, graph.edge_attr)
+            out = self.model(inputs)
+            vi = None if self.voi_model is None else self.voi_model(inputs)[:, 0]
             self._last_outputs = (graph, out, vi)
         est = {}
         for f in frontiers:
