@@ -317,6 +317,27 @@ def test_voi_loss_l1_and_l2_by_hand() -> None:
     assert float(voi_loss(out, batch, "l2")) == pytest.approx(2.5)
 
 
+def test_voi_metrics_baselines_by_hand() -> None:
+    """V_I labels 0 and 10 m on the two non-goal subgoals: their own mean (5 m) misses by
+    5 m (RMSE 5); a training mean of 2 m misses by 2 and 8 (RMSE sqrt(34))."""
+    from torch_geometric.data import Data
+
+    from lsp_aig_mj.learning.training import evaluate, vi_label_mean
+
+    torch.manual_seed(0)
+    model = SubgoalGNN(Architecture(kind="voi", layers=1))
+    graph = Data(
+        x=torch.rand(4, 7), edge_index=torch.tensor([[0, 1, 2, 3], [1, 0, 3, 2]]),
+        edge_attr=torch.ones(4, 1), subgoal_mask=torch.tensor([True, True, True, False]),
+        ps=torch.tensor([0.0, 0.0, 1.0, 0.0]), vi=torch.tensor([0.0, 10.0, 7.0, 0.0]),
+    )  # fmt: skip
+    assert vi_label_mean([graph]) == pytest.approx(5.0)
+    metrics = evaluate(model, [graph], vi_train_mean_m=2.0)
+    assert metrics["vi_mean_baseline_rmse_m"] == pytest.approx(5.0)
+    assert metrics["vi_train_mean_rmse_m"] == pytest.approx(34**0.5)
+    assert "vi_train_mean_rmse_m" not in evaluate(model, [graph])
+
+
 def test_network_shapes_and_cost_heads() -> None:
     torch.manual_seed(0)
     net = SubgoalGNN(Architecture())

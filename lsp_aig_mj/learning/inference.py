@@ -2,8 +2,8 @@
 
 The planners run a network on one graph of about a hundred nodes at every replan.
 There torch-geometric's message passing spends most of its time dispatching
-small operations (``python -m lsp_aig_mj.bench networks`` measures both), so the
-planners run the same arithmetic as one numba kernel instead: the trained
+small operations (``python -m lsp_aig_mj.bench planner`` measures both: ``network_ms``),
+so the planners run the same arithmetic as one numba kernel instead: the trained
 weights (float32), the same operations in the same order, on numpy arrays.
 Training stays in torch; :class:`CompiledGNN` is built from a loaded model, and
 ``tests/test_inference.py`` holds the two to the same outputs on real graphs.

@@ -125,8 +125,14 @@ def resolve_device(name: str) -> str:
     return name
 
 
-def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
-    """Metrics of ``model`` on ``data`` (computed on the CPU, wherever the model ran)."""
+def evaluate(model: SubgoalGNN, data: list[Data], vi_train_mean_m: float | None = None) -> dict:
+    """Metrics of ``model`` on ``data`` (computed on the CPU, wherever the model ran).
+
+    For V_I: ``vi_mean_baseline_rmse_m`` is the RMSE of predicting ``data``'s own mean
+    label (its spread); with ``vi_train_mean_m`` (the training labels' mean) also
+    ``vi_train_mean_rmse_m``, the RMSE of predicting that constant: the baseline a
+    network must beat on labels it has not seen.
+    """
     if not data:
         return {}
     model.eval()
@@ -162,7 +168,7 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
         }
     pred = torch.cat([o[voi_mask(b), 0] for o, b in zip(outs, batches, strict=True)])
     y = torch.cat([b.vi[voi_mask(b)] for b in batches])
-    return {
+    metrics = {
         "subgoals": int(len(y)),
         "vi_mae_m": float((pred - y).abs().mean()) if len(y) else None,
         "vi_mean_label_m": float(y.mean()) if len(y) else None,
@@ -170,6 +176,16 @@ def evaluate(model: SubgoalGNN, data: list[Data]) -> dict:
         "vi_rmse_m": float((pred - y).square().mean().sqrt()) if len(y) else None,
         "vi_mean_baseline_rmse_m": float(y.std(correction=0)) if len(y) else None,
     }
+    if vi_train_mean_m is not None and len(y):
+        metrics["vi_train_mean_rmse_m"] = float((y - vi_train_mean_m).square().mean().sqrt())
+    return metrics
+
+
+def vi_label_mean(data: list[Data]) -> float | None:
+    """Mean V_I label over the labelled subgoals of ``data`` (``None`` without any)."""
+    labels = [d.vi[voi_mask(d)] for d in data if "vi" in d]
+    labels = torch.cat(labels) if labels else torch.zeros(0)
+    return float(labels.mean()) if len(labels) else None
 
 
 def fit(
@@ -219,7 +235,7 @@ def fit(
         "final_train_loss": float(np.mean(losses[-100:])) if losses else None,
         "pos_weight": pos_weight,
         "train": evaluate(model, train),
-        "val": evaluate(model, val),
+        "val": evaluate(model, val, vi_label_mean(train) if arch.kind == "voi" else None),
         "device": device,
     }
     model.eval()
