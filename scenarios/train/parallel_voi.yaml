@@ -8,7 +8,7 @@ environment: parallel
 kind: voi
 data: data/parallel/voi
 out: models/parallel/voi.pt
-steps: 8000
+steps: 1750  # past ~3000 steps the largest labels are learned by heart (experiments/voi_fit)
 vi_loss: l2  # the mean V_I (Eq. 3), as jint and ring
 batch_size: 8
 lr: 0.001
