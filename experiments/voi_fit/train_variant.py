@@ -4,18 +4,18 @@
         [--delta M] [--wd W] [--hidden H] [--dropout P] [--clip-q Q] [--eval-every N]
 
 Same data, split (``split_by_seed``, val_fraction 0.1, seed 0: the shipped card's 12 val
-seeds), optimiser (Adam, StepLR) and loader order as ``lsp_aig_mj.learning.training.fit``;
-with the defaults it reproduces the shipped ``models/parallel/voi.pt`` recipe. Options the
-package lacks are added here: weight decay (AdamW-style decoupled), dropout on each layer's
-update, Huber loss (``--delta`` in metres), clipping the *training* labels at their
-``--clip-q`` quantile (val / held-out labels are never clipped), and keeping the checkpoint
-of lowest val RMSE (early stopping); ``--ema D``: all of that on an exponential moving
-average of the weights (decay D) instead of the raw weights. Every ``--eval-every`` steps:
-val RMSE. At the end: val and held-out (data/parallel/voi_heldout, seeds 120:180) RMSE of the final and of the
-best-val checkpoint, against predicting the *training* mean and against each set's own
-mean (the package's ``vi_mean_baseline_rmse_m`` is the latter). One JSON line per run goes
-to ``results.jsonl``; models to ``models/NAME_{final,best}.pt`` (loadable by
-``load_model``: dropout has no weights).
+seeds), optimiser (Adam, StepLR) and loader order as ``lsp_aig_mj.learning.training.fit``; with
+the defaults it reproduces the 8000-step recipe shipped before this study (``--steps 1750``:
+today's ``models/parallel/voi.pt``). Options the package lacks are added here: weight decay
+(AdamW-style decoupled), dropout on each layer's update, Huber loss (``--delta`` in metres),
+clipping the *training* labels at their ``--clip-q`` quantile (val / held-out labels are never
+clipped), and keeping the checkpoint of lowest val RMSE (early stopping); ``--ema D``: all of
+that on an exponential moving average of the weights (decay D) instead of the raw weights.
+Every ``--eval-every`` steps: val RMSE. At the end: val and held-out
+(data/parallel/voi_heldout, seeds 120:180) RMSE of the final and of the best-val checkpoint,
+against predicting the *training* mean and against each set's own mean (the package's
+``vi_mean_baseline_rmse_m`` is the latter). One JSON line per run goes to ``results.jsonl``;
+models to ``models/NAME_{final,best}.pt`` (loadable by ``load_model``: dropout has no weights).
 """
 
 from __future__ import annotations
