@@ -64,7 +64,7 @@ render:
   enabled: false
   backend: egl
 datagen:
-  voi_maps: 120  # V_I data on the first 120 training maps (as models/parallel/voi.pt)
+  voi_maps: 300  # V_I data on the first 300 training maps (as models/parallel/voi.pt)
   voi_every: 5  # one label per 2 m step, as ring
   graph:
     # Each node's (dx, dy) from the goal: which side of the goal's row a room

@@ -1,7 +1,9 @@
 """Score a saved V_I model as train_variant.py does: val (card split of data/parallel/voi) and
 held-out (data/parallel/voi_heldout) RMSE against the training mean.
 
-    python experiments/voi_fit/score_model.py MODEL.pt
+    python experiments/voi_fit/score_model.py MODEL.pt [HELDOUT_DIR A:B]
+
+``HELDOUT_DIR A:B``: another held-out folder and its trial seeds (experiments/voi_data).
 """
 
 import json
@@ -11,7 +13,7 @@ from pathlib import Path
 import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from train_variant import DATA, HELDOUT, scores  # noqa: E402
+from train_variant import DATA, HELDOUT, in_range, scores  # noqa: E402
 
 from lsp_aig_mj.learning.dataset import load_samples  # noqa: E402
 from lsp_aig_mj.learning.models import load_model  # noqa: E402
@@ -24,7 +26,8 @@ val_seeds = split_by_seed([s for s, _ in samples], 0.1, 0)
 assert sorted(val_seeds) == sorted(card["data"]["val_seeds"])
 train = [to_data(g) for s, g in samples if s not in val_seeds]
 val = [to_data(g) for s, g in samples if s in val_seeds]
-held = [to_data(g) for _, g in load_samples(HELDOUT) if "vi" in g]
+held_dir, span = (Path(sys.argv[2]), sys.argv[3]) if len(sys.argv) > 3 else (HELDOUT, None)
+held = [to_data(g) for s, g in load_samples(held_dir) if "vi" in g and in_range(s, span)]
 tm = float(torch.cat([d.vi[voi_mask(d)] for d in train]).mean())
 print(
     json.dumps(

@@ -81,6 +81,14 @@ def labels_preds(model, data) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(ys), np.concatenate(ps)
 
 
+def in_range(seed: int, span: str | None) -> bool:
+    """Whether ``seed`` lies in ``span`` ("A:B", B excluded; ``None``: any)."""
+    if span is None:
+        return True
+    lo, hi = (int(v) for v in span.split(":"))
+    return lo <= seed < hi
+
+
 def rmse(e) -> float:
     return float(np.sqrt(np.mean(np.square(e))))
 
@@ -114,6 +122,16 @@ def main() -> None:
         "--clip-q", type=float, default=None, help="clip train labels at quantiles q, 1-q"
     )
     ap.add_argument("--eval-every", type=int, default=250)
+    ap.add_argument(
+        "--data",
+        nargs="+",
+        default=[str(DATA)],
+        help="dataset folders, pooled in seed order (experiments/voi_data)",
+    )
+    ap.add_argument("--seeds", default=None, help="A:B, pool only these trial seeds")
+    ap.add_argument("--heldout", nargs="+", default=[str(HELDOUT)], help="held-out folders")
+    ap.add_argument("--heldout-seeds", default=None, help="A:B, held-out trial seeds")
+    ap.add_argument("--out-dir", default=str(HERE), help="where models/ and results.jsonl go")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
         "--ema", type=float, default=0.0, help="evaluate/save an EMA of the weights (decay)"
@@ -121,11 +139,13 @@ def main() -> None:
     a = ap.parse_args()
     torch.set_num_threads(1)
 
-    samples = [(s, g) for s, g in load_samples(DATA) if "vi" in g]
+    pooled = sorted((s, i, g) for d in a.data for i, (s, g) in enumerate(load_samples(Path(d))))
+    samples = [(s, g) for s, _, g in pooled if "vi" in g and in_range(s, a.seeds)]
+    out_dir = Path(a.out_dir)
+    (out_dir / "models").mkdir(parents=True, exist_ok=True)
     val_seeds = split_by_seed([s for s, _ in samples], 0.1, 0)
     train = [to_data(g) for s, g in samples if s not in val_seeds]
     val = [to_data(g) for s, g in samples if s in val_seeds]
-    held = [to_data(g) for _, g in load_samples(HELDOUT) if "vi" in g]
     y_train = torch.cat([d.vi[voi_mask(d)] for d in train]).numpy()
     train_mean = float(y_train.mean())
     clip = None
@@ -190,6 +210,9 @@ def main() -> None:
             if step >= a.steps:
                 break
     train_s = time.perf_counter() - t0
+    # read after training: a held-out folder may still be filling while this trains
+    held = [to_data(g) for d in a.heldout for s, g in load_samples(Path(d))
+            if "vi" in g and in_range(s, a.heldout_seeds)]  # fmt: skip
     model = judged
 
     out = {"name": a.name, "args": vars(a), "train_clip_m": clip,
@@ -203,10 +226,10 @@ def main() -> None:
     }
     card = {"kind": "voi", "environment": "parallel", "experiment": "experiments/voi_fit",
             "args": vars(a), "train_clip_m": clip,
-            "data": {"path": str(DATA), "val_seeds": sorted(val_seeds),
+            "data": {"path": a.data, "val_seeds": sorted(val_seeds),
                      "graphs_train": len(train), "graphs_val": len(val)},
             "graph": {"subgoal_class_radius_cells": 0, "goal_offset_features": True}}  # fmt: skip
-    save_model(model, HERE / "models" / f"{a.name}_final.pt", {**card, "checkpoint": "final"})
+    save_model(model, out_dir / "models" / f"{a.name}_final.pt", {**card, "checkpoint": "final"})
     model.load_state_dict(best[2])
     out["best"] = {
         "step": best[1],
@@ -215,10 +238,10 @@ def main() -> None:
     }
     save_model(
         model,
-        HERE / "models" / f"{a.name}_best.pt",
+        out_dir / "models" / f"{a.name}_best.pt",
         {**card, "checkpoint": f"best val RMSE, step {best[1]}"},
     )
-    with open(HERE / "results.jsonl", "a") as fh:
+    with open(out_dir / "results.jsonl", "a") as fh:
         fh.write(json.dumps(out) + "\n")
     f, bb = out["final"], out["best"]
     print(
