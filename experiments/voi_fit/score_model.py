@@ -21,7 +21,10 @@ from lsp_aig_mj.learning.training import split_by_seed, to_data, voi_mask  # noq
 
 torch.set_num_threads(1)
 model, card = load_model(sys.argv[1], kind="voi")
-samples = [(s, g) for s, g in load_samples(DATA) if "vi" in g]
+# The model's own maps: a package card's trial_seeds, an experiment card's seeds (0:120 before).
+trained = card["data"].get("trial_seeds") or card["data"].get("seeds") or "0:120"
+trained = trained if isinstance(trained, str) else f"{trained[0]}:{trained[1]}"
+samples = [(s, g) for s, g in load_samples(DATA) if "vi" in g and in_range(s, trained)]
 val_seeds = split_by_seed([s for s, _ in samples], 0.1, 0)
 assert sorted(val_seeds) == sorted(card["data"]["val_seeds"])
 train = [to_data(g) for s, g in samples if s not in val_seeds]

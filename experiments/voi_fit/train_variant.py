@@ -128,7 +128,8 @@ def main() -> None:
         default=[str(DATA)],
         help="dataset folders, pooled in seed order (experiments/voi_data)",
     )
-    ap.add_argument("--seeds", default=None, help="A:B, pool only these trial seeds")
+    ap.add_argument("--seeds", default="0:120", help="A:B, pool only these trial seeds "
+                    "(the maps of this study; data/parallel/voi holds 0:300 now)")  # fmt: skip
     ap.add_argument("--heldout", nargs="+", default=[str(HELDOUT)], help="held-out folders")
     ap.add_argument("--heldout-seeds", default=None, help="A:B, held-out trial seeds")
     ap.add_argument("--out-dir", default=str(HERE), help="where models/ and results.jsonl go")
@@ -226,7 +227,7 @@ def main() -> None:
     }
     card = {"kind": "voi", "environment": "parallel", "experiment": "experiments/voi_fit",
             "args": vars(a), "train_clip_m": clip,
-            "data": {"path": a.data, "val_seeds": sorted(val_seeds),
+            "data": {"path": a.data, "seeds": a.seeds, "val_seeds": sorted(val_seeds),
                      "graphs_train": len(train), "graphs_val": len(val)},
             "graph": {"subgoal_class_radius_cells": 0, "goal_offset_features": True}}  # fmt: skip
     save_model(model, out_dir / "models" / f"{a.name}_final.pt", {**card, "checkpoint": "final"})
