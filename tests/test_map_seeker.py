@@ -256,10 +256,18 @@ def test_blocked_scenario_is_parallel_with_the_labs_start_rule_and_its_models():
         "lsp": "models/parallel_blocked/lsp_gnn.pt",
         "voi": "models/parallel_blocked/voi.pt",
     }
-    strip = ("name", "environment", "planner", "seeds")
+    strip = ("name", "environment", "planner", "seeds", "datagen")
     assert {k: v for k, v in blocked.items() if k not in strip} == {
         k: v for k, v in base.items() if k not in strip
     }
+    # Each labels V_I on as many maps as its own V_I network was trained on.
+    for scenario in (base, blocked):
+        card_file = (ROOT / scenario["planner"]["models"]["voi"]).with_suffix(".json")
+        card = json.loads(card_file.read_text())
+        first, last = card["data"]["trial_seeds"]
+        assert scenario["datagen"]["voi_maps"] == last - first
+    same = {k: v for k, v in blocked["datagen"].items() if k != "voi_maps"}
+    assert same == {k: v for k, v in base["datagen"].items() if k != "voi_maps"}
     assert {k: v for k, v in blocked["planner"].items() if k != "models"} == {
         k: v for k, v in base["planner"].items() if k != "models"
     }
