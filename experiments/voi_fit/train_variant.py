@@ -30,6 +30,7 @@ import numpy as np
 import torch
 from torch_geometric.loader import DataLoader
 
+from lsp_aig_mj.cli import parse_seed_range
 from lsp_aig_mj.learning.dataset import load_samples
 from lsp_aig_mj.learning.models import COST_SCALE_M, Architecture, SubgoalGNN, save_model
 from lsp_aig_mj.learning.training import split_by_seed, to_data, voi_mask
@@ -83,10 +84,7 @@ def labels_preds(model, data) -> tuple[np.ndarray, np.ndarray]:
 
 def in_range(seed: int, span: str | None) -> bool:
     """Whether ``seed`` lies in ``span`` ("A:B", B excluded; ``None``: any)."""
-    if span is None:
-        return True
-    lo, hi = (int(v) for v in span.split(":"))
-    return lo <= seed < hi
+    return span is None or seed in parse_seed_range(span)
 
 
 def rmse(e) -> float:
