@@ -45,7 +45,8 @@ GROUPS = {
     "layout": ["in_map_hallway", "near_an_end", "opposite_end_red_seen"],
     "oracle": ["end_signed"],
     "regret": ["policy_regret_m"],
-}
+}  # fmt: skip
+COLUMNS = [c for cols in GROUPS.values() for c in cols]
 TRIAL_FOLDERS = ("data/parallel/voi", "data/parallel/voi_heldout", "data/parallel/voi_more")
 
 
@@ -56,8 +57,7 @@ def policy_regret_m(seed: int) -> float:
         if path.exists():
             summary = json.loads(path.read_text())
             return float(summary["cost_m"] - summary["shortest_path_m"])
-    raise FileNotFoundError(f"no datagen trial summary for seed {seed}")  # fmt: skip
-COLUMNS = [c for cols in GROUPS.values() for c in cols]
+    raise FileNotFoundError(f"no datagen trial summary for seed {seed}")
 
 
 def layout_columns(world, x: np.ndarray, fronts: np.ndarray) -> np.ndarray:
