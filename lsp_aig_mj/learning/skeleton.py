@@ -25,13 +25,10 @@ subgoal and goal nodes and the features). In order:
 
 from __future__ import annotations
 
-import bisect
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from lsp_aig_mj.grid import FREE, OCCUPIED
 from lsp_aig_mj.mapping.partial_map import PartialMap
@@ -44,8 +41,9 @@ MIN_LOOP_INTERIOR = 4
 """Self-loops / duplicate branches with fewer interior pixels are skeleton artefacts."""
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+_OFF_R = np.array([dr for dr, _ in _OFFSETS], np.int64)
+_OFF_C = np.array([dc for _, dc in _OFFSETS], np.int64)
 _SQRT2 = math.sqrt(2.0)
-_EIGHT = np.ones((3, 3), dtype=bool)
 
 
 def skeleton_mask(partial_map: PartialMap, frontiers: list[Frontier]) -> np.ndarray:
@@ -149,210 +147,252 @@ def skeleton_graph(
     """Vertices ``(V, 2)`` and edges ``(u, v, arc length in cells)`` of a skeleton image.
 
     Step 3 of the module docstring: vertex clusters, their vertices, then the branches
-    between clusters (cut every about ``spacing``) and last the closed loops.
+    between clusters (cut every about ``spacing``) and last the closed loops (traced by
+    one compiled kernel, :func:`_trace`).
     """
-    pix, nbr = _skeleton_pixels(skel)
+    pix, nbr, cluster, cluster_rc, offset = _skeleton_pixels(np.ascontiguousarray(skel, bool))
     if len(pix) == 0:
         return np.zeros((0, 2), dtype=np.int64), []
-    cluster, members = _vertex_clusters(skel.shape, pix, (nbr >= 0).sum(axis=1))
-    pix_l = pix.tolist()
-    graph = _Growing(pix_l, [_cluster_vertex(pix, m) for m in members], spacing)
-    graph.cluster_vertex = list(range(len(members)))
-    cluster_l = cluster.tolist()
-    nbr_l = nbr.tolist()
-    visited = cluster >= 0
-    _trace_branches(graph, nbr_l, cluster_l, visited)
-    _trace_loops(graph, nbr_l, cluster_l, visited)
-    return np.asarray(graph.vertices, dtype=np.int64).reshape(-1, 2), graph.edges
+    vertices, u, v, w = _trace(pix, nbr, cluster, cluster_rc, offset, float(spacing),
+                               MIN_LOOP_INTERIOR)  # fmt: skip
+    return vertices, list(zip(u.tolist(), v.tolist(), w.tolist(), strict=True))
 
 
 # ---------------------------------------------------------------- stages of skeleton_graph
 
 
-def _skeleton_pixels(skel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The skeleton's pixels ``(P, 2)`` in raster order and, per pixel, the indices of its
-    8 neighbours ``(P, 8)`` in :data:`_OFFSETS` order (``-1``: not a skeleton pixel)."""
-    rows, cols = skel.shape
-    pix = np.argwhere(skel)  # raster order
-    index = np.full((rows + 2, cols + 2), -1, dtype=np.int64)
-    index[pix[:, 0] + 1, pix[:, 1] + 1] = np.arange(len(pix))
-    nbr = np.stack(
-        [index[pix[:, 0] + 1 + dr, pix[:, 1] + 1 + dc] for dr, dc in _OFFSETS], axis=1
-    ).reshape(len(pix), len(_OFFSETS))
-    return pix, nbr
+@njit(cache=True)
+def _skeleton_pixels(skel):
+    """The skeleton's pixels ``(P, 2)`` in raster order; per pixel the indices of its 8
+    neighbours ``(P, 8)`` in :data:`_OFFSETS` order (``-1``: not a skeleton pixel), its
+    vertex cluster (``-1``: a branch pixel, degree 2); each cluster's vertex ``(C, 2)``;
+    per pixel its distance to its cluster's vertex (0 off clusters).
 
-
-def _vertex_clusters(
-    shape: tuple[int, int], pix: np.ndarray, degree: np.ndarray
-) -> tuple[np.ndarray, list[list[int]]]:
-    """Per pixel its vertex cluster (``-1``: a branch pixel, degree 2) and each cluster's
-    pixels. A junction blob (8-connected pixels of degree >= 3) is one cluster; every
-    other pixel of degree != 2 (an endpoint, an isolated pixel) is its own. Clusters are
-    numbered in raster order of their first pixel."""
-    jmask = degree >= 3
-    corner = pix.min(axis=0) - 1  # junction blobs labelled on the pixels' box (and a border)
-    junction = np.zeros(tuple(pix.max(axis=0) - corner + 2), dtype=bool)
-    junction[pix[jmask, 0] - corner[0], pix[jmask, 1] - corner[1]] = True
-    blob, _ = ndimage.label(junction, structure=_EIGHT)
-    cluster = np.full(len(pix), -1, dtype=np.int64)
-    members: list[list[int]] = []
-    blob_cluster: dict[int, int] = {}
-    for p in np.flatnonzero(degree != 2):
-        if degree[p] >= 3:
-            b = int(blob[pix[p, 0] - corner[0], pix[p, 1] - corner[1]])
-            if b not in blob_cluster:
-                blob_cluster[b] = len(members)
-                members.append([])
-            cid = blob_cluster[b]
-        else:
-            cid = len(members)
-            members.append([])
-        cluster[p] = cid
-        members[cid].append(int(p))
-    return cluster, members
-
-
-def _cluster_vertex(pix: np.ndarray, members: list[int]) -> tuple[int, int]:
-    """A cluster's vertex: its pixel nearest the cluster's centroid (first in raster order)."""
-    if len(members) == 1:
-        return int(pix[members[0], 0]), int(pix[members[0], 1])
-    pts = pix[members].tolist()
-    n = len(pts)
-    cr = sum(r for r, _ in pts) / n  # exact integer sums, as numpy's mean
-    cc = sum(c for _, c in pts) / n
-    d2 = [(r - cr) * (r - cr) + (c - cc) * (c - cc) for r, c in pts]
-    best = d2.index(min(d2))
-    return int(pts[best][0]), int(pts[best][1])
-
-
-@dataclass
-class _Growing:
-    """The skeleton graph while its branches are traced.
-
-    ``pix``: pixel cells; ``vertices``: vertex cells (the clusters' first, then those cut
-    along branches and seeded on loops); ``cluster_vertex[c]``: vertex of cluster ``c``;
-    ``seen_pairs``: cluster pairs joined by a branch so far.
+    A junction blob (8-connected pixels of degree >= 3) is one cluster; every other pixel
+    of degree != 2 (an endpoint, an isolated pixel) is its own. Clusters are numbered in
+    raster order of their first pixel. A cluster's vertex is its pixel nearest the
+    cluster's centroid (the first in raster order on a tie; the centroid from exact integer
+    sums, as numpy's mean).
     """
+    rows, cols = skel.shape
+    index = np.full((rows + 2, cols + 2), -1, np.int64)
+    n = 0
+    for r in range(rows):
+        for c in range(cols):
+            if skel[r, c]:
+                index[r + 1, c + 1] = n
+                n += 1
+    pix = np.empty((n, 2), np.int64)
+    nbr = np.full((n, 8), -1, np.int64)
+    degree = np.zeros(n, np.int64)
+    for r in range(rows):
+        for c in range(cols):
+            p = index[r + 1, c + 1]
+            if p < 0:
+                continue
+            pix[p, 0], pix[p, 1] = r, c
+            for j in range(8):
+                q = index[r + 1 + _OFF_R[j], c + 1 + _OFF_C[j]]
+                nbr[p, j] = q
+                degree[p] += q >= 0
+    cluster = np.full(n, -1, np.int64)
+    n_clusters = 0
+    stack = np.empty(n, np.int64)
+    for p in range(n):
+        if degree[p] == 2 or cluster[p] >= 0:
+            continue
+        cluster[p] = n_clusters
+        if degree[p] >= 3:  # flood the junction blob
+            top = 0
+            stack[0] = p
+            while top >= 0:
+                a = stack[top]
+                top -= 1
+                for j in range(8):
+                    q = nbr[a, j]
+                    if q >= 0 and degree[q] >= 3 and cluster[q] < 0:
+                        cluster[q] = n_clusters
+                        top += 1
+                        stack[top] = q
+        n_clusters += 1
+    size = np.zeros(n_clusters, np.int64)
+    sum_r = np.zeros(n_clusters, np.int64)
+    sum_c = np.zeros(n_clusters, np.int64)
+    for p in range(n):
+        k = cluster[p]
+        if k >= 0:
+            size[k] += 1
+            sum_r[k] += pix[p, 0]
+            sum_c[k] += pix[p, 1]
+    best = np.full(n_clusters, np.inf)
+    cluster_rc = np.zeros((n_clusters, 2), np.int64)
+    for p in range(n):
+        k = cluster[p]
+        if k >= 0:
+            dr, dc = pix[p, 0] - sum_r[k] / size[k], pix[p, 1] - sum_c[k] / size[k]
+            d2 = dr * dr + dc * dc
+            if d2 < best[k]:
+                best[k] = d2
+                cluster_rc[k] = pix[p]
+    offset = np.zeros(n)
+    for p in range(n):
+        k = cluster[p]
+        if k >= 0:  # sqrt of an exact integer: math.hypot's value
+            dr, dc = pix[p, 0] - cluster_rc[k, 0], pix[p, 1] - cluster_rc[k, 1]
+            offset[p] = np.sqrt(dr * dr + dc * dc)
+    return pix, nbr, cluster, cluster_rc, offset
 
-    pix: list[list[int]]
-    vertices: list[tuple[int, int]]
-    spacing: float
-    cluster_vertex: list[int] = field(default_factory=list)
-    edges: list[tuple[int, int, float]] = field(default_factory=list)
-    seen_pairs: set[tuple[int, int]] = field(default_factory=set)
 
-    def offset(self, cid: int, p: int) -> float:
-        """Distance (cells) from pixel ``p`` to the vertex of cluster ``cid``."""
-        vr, vc = self.vertices[self.cluster_vertex[cid]]
-        return math.hypot(self.pix[p][0] - vr, self.pix[p][1] - vc)
+@njit(cache=True)
+def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
+    """Trace every branch, then every closed loop; returns the vertices ``(V, 2)`` and the
+    edges as arrays ``u, v, length``.
+
+    Branches: from each cluster pixel (index order) each step out of it (neighbour order)
+    is walked once to the next cluster pixel, its reverse skipped; adjacent pixels of two
+    clusters are a branch of no interior. Loops: each pixel no branch visited (index
+    order) seeds a cluster of its own and its loop is a branch from it to itself. Each
+    branch is cut by :func:`_add_branch`.
+    """
+    n_pix = pix.shape[0]
+    cluster = cluster.copy()
+    n_clusters = cluster_rc.shape[0]
+    cap_v = n_clusters + n_pix + 1  # vertices: the clusters', then at most one per pixel
+    vertices = np.empty((cap_v, 2), np.int64)
+    vertices[:n_clusters] = cluster_rc
+    cluster_vertex = np.empty(cap_v, np.int64)
+    cluster_vertex[:n_clusters] = np.arange(n_clusters)
+    counts = np.array([n_clusters, n_clusters, 0])  # vertices, clusters, edges
+    cap_e = 10 * n_pix + 16  # a branch of i interior pixels adds at most i + 1 edges
+    eu = np.empty(cap_e, np.int64)
+    ev = np.empty(cap_e, np.int64)
+    ew = np.empty(cap_e)
+    seen_pairs = {np.int64(-1)}
+    visited = cluster >= 0
+    path = np.empty(n_pix + 2, np.int64)
+    used_step = np.zeros((n_pix, 8), np.bool_)  # steps (pixel, neighbour slot) walked
+    for p in range(n_pix):
+        if cluster[p] < 0:
+            continue
+        for j in range(8):
+            q = nbr[p, j]
+            if q < 0 or used_step[p, j]:
+                continue
+            if cluster[q] >= 0:
+                if cluster[q] != cluster[p] and p < q:
+                    path[0], path[1] = p, q
+                    _add_branch(pix, path[:2], cluster[p], cluster[q], offset, spacing,
+                                min_interior, vertices, cluster_vertex, counts, eu, ev, ew,
+                                seen_pairs)  # fmt: skip
+                continue
+            m = _walk(nbr, cluster, visited, p, q, path)
+            end = path[m - 1]
+            for jj in range(8):  # the walk back: its last step reversed
+                if nbr[end, jj] == path[m - 2]:
+                    used_step[end, jj] = True
+            if cluster[end] >= 0:
+                _add_branch(pix, path[:m], cluster[p], cluster[end], offset, spacing,
+                            min_interior, vertices, cluster_vertex, counts, eu, ev, ew,
+                            seen_pairs)  # fmt: skip
+    unvisited = np.flatnonzero(~visited)
+    for p in unvisited:
+        if visited[p]:
+            continue
+        visited[p] = True
+        cid = counts[1]
+        counts[1] += 1
+        cluster[p] = cid
+        cluster_vertex[cid] = counts[0]
+        vertices[counts[0]] = pix[p]
+        counts[0] += 1
+        q = -1
+        for j in range(8):
+            if nbr[p, j] >= 0:
+                q = nbr[p, j]
+                break
+        m = _walk(nbr, cluster, visited, p, q, path)
+        if path[m - 1] == p:
+            _add_branch(pix, path[:m], cid, cid, offset, spacing, min_interior, vertices,
+                        cluster_vertex, counts, eu, ev, ew, seen_pairs)  # fmt: skip
+    n_e = counts[2]
+    return vertices[: counts[0]].copy(), eu[:n_e].copy(), ev[:n_e].copy(), ew[:n_e].copy()
 
 
-def _walk(
-    nbr: list[list[int]], cluster: list[int], visited: np.ndarray, start: int, first: int
-) -> list[int]:
-    """Pixels from cluster pixel ``start`` through ``first`` along the branch up to the next
-    cluster pixel (or a dead end); marks the branch pixels ``visited``."""
-    path = [start, first]
+@njit(cache=True)
+def _walk(nbr, cluster, visited, start, first, path):
+    """Write into ``path`` the pixels from cluster pixel ``start`` through ``first`` along
+    the branch up to the next cluster pixel (or a dead end); marks the branch pixels
+    ``visited``; returns the path's length."""
+    path[0], path[1] = start, first
+    m = 2
     prev, cur = start, first
-    for _ in range(len(cluster) + 1):
-        if cluster[cur] >= 0:
-            break
+    while cluster[cur] < 0:
         visited[cur] = True
         nxt = -1
-        for q in nbr[cur]:
+        for j in range(8):
+            q = nbr[cur, j]
             if q >= 0 and q != prev:
                 nxt = q
                 break
         if nxt < 0:
             break
-        path.append(nxt)
+        path[m] = nxt
+        m += 1
         prev, cur = cur, nxt
-    return path
+    return m
 
 
-def _trace_branches(
-    graph: _Growing, nbr: list[list[int]], cluster: list[int], visited: np.ndarray
-) -> None:
-    """Add every branch that starts at a cluster pixel: each step out of a cluster is
-    walked once (and its reverse skipped); adjacent pixels of two clusters are a branch of
-    no interior."""
-    used_steps: set[tuple[int, int]] = set()
-    for p in np.flatnonzero(np.asarray(cluster) >= 0).tolist():
-        for q in nbr[p]:
-            if q < 0 or (p, q) in used_steps:
-                continue
-            if cluster[q] >= 0:
-                if cluster[q] != cluster[p] and p < q:
-                    _add_branch(graph, cluster[p], cluster[q], [p, q])
-                continue
-            path = _walk(nbr, cluster, visited, p, q)
-            used_steps.add((p, q))
-            used_steps.add((path[-1], path[-2]))
-            if cluster[path[-1]] >= 0:
-                _add_branch(graph, cluster[p], cluster[path[-1]], path)
-
-
-def _trace_loops(
-    graph: _Growing, nbr: list[list[int]], cluster: list[int], visited: np.ndarray
-) -> None:
-    """Closed loops without any vertex pixel: seed a cluster at the loop's first pixel
-    (raster order) and add the loop as a branch from it to itself."""
-    for p in np.flatnonzero(~visited).tolist():
-        if visited[p]:
-            continue
-        visited[p] = True
-        cid = len(graph.cluster_vertex)
-        cluster[p] = cid
-        graph.cluster_vertex.append(len(graph.vertices))
-        graph.vertices.append((graph.pix[p][0], graph.pix[p][1]))
-        q = next(n for n in nbr[p] if n >= 0)
-        path = _walk(nbr, cluster, visited, p, q)
-        if path[-1] == p:
-            _add_branch(graph, cid, cid, path)
-
-
-def _add_branch(graph: _Growing, c0: int, c1: int, path: list[int]) -> None:
+@njit(cache=True)
+def _add_branch(pix, path, c0, c1, offset, spacing, min_interior, vertices, cluster_vertex,
+                counts, eu, ev, ew, seen_pairs):  # fmt: skip
     """Cut the branch ``path`` from cluster ``c0`` to ``c1`` into pieces of about
-    ``graph.spacing`` (new vertices at the cuts) and add their edges, unless it is an
-    artefact (a self-loop or duplicate with fewer than :data:`MIN_LOOP_INTERIOR` interior
-    pixels)."""
-    interior = len(path) - 2
-    pair = (min(c0, c1), max(c0, c1))
-    duplicate = pair in graph.seen_pairs
-    if (c0 == c1 or duplicate) and interior < MIN_LOOP_INTERIOR:
+    ``spacing`` (new vertices at the cuts) and add their edges, unless it is an artefact
+    (a self-loop or duplicate with fewer than ``min_interior`` interior pixels).
+
+    Arc lengths run from ``c0``'s vertex: the offset of the first pixel, then the steps (1
+    or sqrt 2); ``round(total / spacing)`` pieces (:func:`_branch_pieces`), cut at the
+    interior pixels nearest ``j total / k`` (:func:`_cut_indices`)."""
+    n = path.shape[0]
+    interior = n - 2
+    pair = min(c0, c1) * (cluster_vertex.shape[0] + 1) + max(c0, c1)
+    duplicate = pair in seen_pairs
+    if (c0 == c1 or duplicate) and interior < min_interior:
         return
-    arc = _arc_lengths([graph.pix[p] for p in path], graph.offset(c0, path[0]))
-    total = arc[-1] + graph.offset(c1, path[-1])
-    k = _branch_pieces(total, graph.spacing, c0 == c1, duplicate, interior)
-    chain = [graph.cluster_vertex[c0]]
-    chain_s = [0.0]
-    for i in _cut_indices(arc, total, k):
-        chain.append(len(graph.vertices))
-        graph.vertices.append((graph.pix[path[i]][0], graph.pix[path[i]][1]))
-        chain_s.append(arc[i])
-    chain.append(graph.cluster_vertex[c1])
-    chain_s.append(total)
-    for a in range(len(chain) - 1):
-        graph.edges.append((chain[a], chain[a + 1], chain_s[a + 1] - chain_s[a]))
-    graph.seen_pairs.add(pair)
-
-
-def _arc_lengths(pts: list[list[int]], start: float) -> list[float]:
-    """Arc length at each pixel of a path of 8-neighbour steps, from ``start``: the running
-    sum of the steps (1 or sqrt 2, as ``norm``), plus ``start`` (as numpy's cumsum + start)."""
-    out = [start]
+    arc = np.empty(n)
+    start = offset[path[0]]
+    arc[0] = start
     run = 0.0
-    for a, b in zip(pts[:-1], pts[1:], strict=True):
-        run += _SQRT2 if a[0] != b[0] and a[1] != b[1] else 1.0
-        out.append(run + start)
-    return out
+    for i in range(1, n):
+        a, b = path[i - 1], path[i]
+        diagonal = pix[a, 0] != pix[b, 0] and pix[a, 1] != pix[b, 1]
+        run += _SQRT2 if diagonal else 1.0
+        arc[i] = run + start
+    total = arc[n - 1] + offset[path[n - 1]]
+    k = _branch_pieces(total, spacing, c0 == c1, duplicate, interior)
+    prev_vertex, prev_s = cluster_vertex[c0], 0.0
+    for i in _cut_indices(arc, total, k):
+        vertex = counts[0]
+        vertices[vertex] = pix[path[i]]
+        counts[0] += 1
+        _edge(eu, ev, ew, counts, prev_vertex, vertex, arc[i] - prev_s)
+        prev_vertex, prev_s = vertex, arc[i]
+    _edge(eu, ev, ew, counts, prev_vertex, cluster_vertex[c1], total - prev_s)
+    seen_pairs.add(pair)
 
 
-def _branch_pieces(total: float, spacing: float, loop: bool, duplicate: bool, interior: int) -> int:
+@njit(cache=True)
+def _edge(eu, ev, ew, counts, u, v, length):
+    e = counts[2]
+    eu[e], ev[e], ew[e] = u, v, length
+    counts[2] += 1
+
+
+@njit(cache=True)
+def _branch_pieces(total, spacing, loop, duplicate, interior):
     """Into how many pieces a branch of arc length ``total`` (cells) is cut:
-    ``round(total / spacing)``, at least 1, 3 for a loop and 2 for a duplicate, at most
-    one per interior pixel plus one."""
-    k = max(1, int(round(total / spacing)))
+    ``round(total / spacing)`` (half to even, as Python's), at least 1, 3 for a loop and
+    2 for a duplicate, at most one per interior pixel plus one."""
+    k = max(1, np.int64(np.rint(total / spacing)))
     if loop:
         k = max(k, 3)
     elif duplicate:
@@ -360,27 +400,30 @@ def _branch_pieces(total: float, spacing: float, loop: bool, duplicate: bool, in
     return min(k, interior + 1)
 
 
-def _cut_indices(arc: list[float], total: float, k: int) -> list[int]:
+@njit(cache=True)
+def _cut_indices(arc, total, k):
     """Path indices of the ``k - 1`` cuts: the interior pixels whose arc position ``arc``
     is nearest ``j total / k`` (the first on a tie), increasing, each leaving room for the
     cuts after it. ``arc`` increases by at least 1 a pixel, so ``|arc - target|`` falls
     then rises and its least value is at the target's insertion point or just before."""
-    n = len(arc)
-    interior = arc[1:-1]
-    cuts: list[int] = []
+    n = arc.shape[0]
+    interior = arc[1 : n - 1]
+    cuts = np.empty(max(k - 1, 0), np.int64)
+    n_cuts = 0
     last = 0
     for j in range(1, k):
         target = j * total / k
-        at = bisect.bisect_left(interior, target)
-        if at == len(interior) or (at > 0 and abs(interior[at - 1] - target)
-                                   <= abs(interior[at] - target)):  # fmt: skip
+        at = np.searchsorted(interior, target)  # bisect_left
+        if at == interior.shape[0] or (
+            at > 0 and abs(interior[at - 1] - target) <= abs(interior[at] - target)
+        ):
             at -= 1
-        i = at + 1
-        i = max(i, last + 1)
+        i = max(at + 1, last + 1)
         if i >= n - 1 - (k - 1 - j):
             i = n - 1 - (k - j)
         if i <= last:
             continue
         last = i
-        cuts.append(i)
-    return cuts
+        cuts[n_cuts] = i
+        n_cuts += 1
+    return cuts[:n_cuts]

@@ -31,9 +31,9 @@ from numba import njit
 from scipy import ndimage
 
 from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, in_bounds, inflate
-from lsp_aig_mj.planning.fields import field_cells
+from lsp_aig_mj.planning.fields import _run, field_cells
 from lsp_aig_mj.planning.frontiers import Frontier
-from lsp_aig_mj.planning.geodesic import bounding_box
+from lsp_aig_mj.planning.geodesic import _DC, _DR, _LEN, _padded_flat, bounding_box, in_grid
 
 DEFAULT_INFLATION_M = 0.75
 """Robot radius + margin (lab value; same as ``worlds.DEFAULT_INFLATION_M``)."""
@@ -294,23 +294,64 @@ def frontier_distances_cells(field: np.ndarray, frontiers: list[Frontier]) -> np
 def frontier_pairwise_distances_cells(grid: PlanningGrid, frontiers: list[Frontier]) -> np.ndarray:
     """Symmetric ``(n, n)`` frontier <-> frontier distances (cells) through known space.
 
-    One field per frontier but the last, each stopped once it has reached the
-    known cells next to the later frontiers and resumed from that frontier's last
-    field when it has not moved: call it only for the frontiers that enter the search.
+    One field per frontier but the last (over the observed cells' box, one compiled call
+    for all), each stopped once it has settled every known cell next to the later
+    frontiers: a frontier's distance is the least ``cost + step`` from those cells, so it
+    is the whole field's (:func:`frontier_distances_cells`). Call it only for the
+    frontiers that enter the search.
     """
     n = len(frontiers)
+    if n < 2:
+        return np.zeros((n, n))
+    rows, cols = grid.known_box
+    known = grid.known_traversable[rows, cols]
+    cells = np.concatenate([f.cells for f in frontiers]) - np.array([rows.start, cols.start])
+    if not in_grid(cells, known.shape).all():  # a frontier off the observed cells: the grid
+        known = grid.known_traversable
+        cells = np.concatenate([f.cells for f in frontiers])
+    passable = np.zeros((known.shape[0] + 2, known.shape[1] + 2), np.uint8)
+    passable[1:-1, 1:-1] = known
+    first = np.r_[0, np.cumsum([len(f.cells) for f in frontiers])]
+    return _pairwise(passable, _padded_flat(cells, known.shape[1]), first)
+
+
+@njit(cache=True)
+def _pairwise(passable, cells, first):
+    """:func:`frontier_pairwise_distances_cells` on the padded ``passable`` box; frontier
+    ``i``'s padded flat cells are ``cells[first[i]:first[i + 1]]``."""
+    n = first.shape[0] - 1
+    cols = passable.shape[1]
+    flat = passable.ravel()
+    offs = _DR * cols + _DC
     out = np.zeros((n, n))
-    known = grid.known_traversable
+    group = np.zeros(flat.size, np.int32)
     for i in range(n - 1):
-        later = frontiers[i + 1 :]
-        cells = np.concatenate([f.cells for f in later])
-        near = (cells[:, None, :] + _NEIGHBOURHOOD).reshape(-1, 2)
-        near = near[in_bounds(near, grid.shape)]
-        near = near[known[near[:, 0], near[:, 1]]]
-        ends = np.stack(np.unravel_index(np.unique(np.ravel_multi_index(near.T, grid.shape)),
-                                         grid.shape), axis=1)  # fmt: skip
-        field = field_cells(known, frontiers[i].cells, ends, resume="frontier, known space")
-        d = frontier_distances_cells(field, later)
-        out[i, i + 1 :] = d
-        out[i + 1 :, i] = d
+        open_ = flat.copy()
+        tent = np.full(flat.size, np.inf)
+        cum = np.full(passable.shape, np.inf)
+        for c in cells[first[i] : first[i + 1]]:
+            open_[c] = 1
+            tent[c] = 0.0
+        # The ends: each known cell next to a later frontier, once (MCP's plain ends).
+        need = 0
+        for c in cells[first[i + 1] :]:
+            for m in range(8):
+                q = c + offs[m]
+                if flat[q] and group[q] == 0:
+                    need += 1
+                    group[q] = need
+        seen = np.zeros(need + 1, np.uint8)
+        _run(open_, tent, 0, group, need, seen, 0, cum)
+        for c in cells[first[i + 1] :]:
+            for m in range(8):
+                group[c + offs[m]] = 0
+        flat_cum = cum.ravel()
+        for j in range(i + 1, n):
+            best = np.inf
+            for c in cells[first[j] : first[j + 1]]:
+                best = min(best, flat_cum[c])
+                for m in range(8):
+                    best = min(best, flat_cum[c + offs[m]] + _LEN[m])
+            out[i, j] = best
+            out[j, i] = best
     return out
