@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.distances import (
@@ -24,6 +25,8 @@ from lsp_aig_mj.planning.geodesic import Search, bounding_box, in_grid
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 _NEIGHBOURHOOD = np.array([(0, 0), *_OFFSETS], dtype=np.int64)
+_NB_R = _NEIGHBOURHOOD[:, 0].copy()
+_NB_C = _NEIGHBOURHOOD[:, 1].copy()
 _SQRT2 = math.sqrt(2.0)
 
 
@@ -61,42 +64,56 @@ def attach_subgoals(
 
     One multi-source MCP from all vertices that stops once every free neighbour
     of every subgoal is settled (subgoals usually lie a few cells from a vertex).
+    A subgoal's distance is the least ``cost + step`` over itself and its neighbours
+    (the first in :data:`_NEIGHBOURHOOD` order on a tie), its vertex the start of that
+    cell's MCP traceback; with no such cell, the Euclidean-nearest vertex.
     """
-    rows, cols = free.shape
-    ends = {
-        (r + dr, c + dc)
-        for r, c in sub_rc.tolist()
-        for dr, dc in _OFFSETS
-        if 0 <= r + dr < rows and 0 <= c + dc < cols and free[r + dr, c + dc]
-    }
+    near = (sub_rc[:, None, :] + _NEIGHBOURHOOD[1:][None]).reshape(-1, 2)
+    near = near[in_grid(near, free.shape)]
+    near = near[free[near[:, 0], near[:, 1]]]
     cum = np.full(free.shape, np.inf)
     search = None
-    if ends:
+    if len(near):
         # MCP_Geometric(where(free | vertex, 1, inf)).find_costs(vertices, ends): same
         # costs and the same sources by traceback, over the free cells' box.
+        ends = np.unique(np.ravel_multi_index(near.T, free.shape))  # sorted (row, column)
+        ends = np.stack(np.unravel_index(ends, free.shape), axis=1)
         (r0, r1), (c0, c1) = bounding_box(free, vert_rc)
         corner = np.array([r0, c0])
-        search = Search(free[r0:r1, c0:c1], vert_rc - corner, np.array(sorted(ends)) - corner)
+        search = Search(free[r0:r1, c0:c1], vert_rc - corner, ends - corner)
         cum[r0:r1, c0:c1] = search.costs
-    vertex_of = {tuple(v): i for i, v in enumerate(vert_rc.tolist())}
+    vertex_of = np.full(free.shape, -1, np.int64)
+    vertex_of[vert_rc[:, 0], vert_rc[:, 1]] = np.arange(len(vert_rc))
+    best, best_rc = _least_neighbour(cum, np.ascontiguousarray(sub_rc, np.int64))
     out = []
-    for r, c in sub_rc.tolist():
-        best, best_cell = np.inf, None
-        for dr, dc in [(0, 0), *_OFFSETS]:
-            rr, cc = r + dr, c + dc
-            if 0 <= rr < free.shape[0] and 0 <= cc < free.shape[1]:
-                d = cum[rr, cc] + (_SQRT2 if dr and dc else float(bool(dr or dc)))
-                if d < best:
-                    best, best_cell = d, (rr, cc)
-        if search is not None and best_cell is not None and np.isfinite(best):
-            first = search.traceback(np.array(best_cell) - corner)[0] + corner
-            source = (int(first[0]), int(first[1]))
-            out.append((vertex_of[source], float(best)))
+    for k, (r, c) in enumerate(sub_rc.tolist()):
+        if search is not None and np.isfinite(best[k]):
+            sr, sc = search.source(best_rc[k] - corner)
+            out.append((int(vertex_of[sr + r0, sc + c0]), float(best[k])))
         else:
             d = np.hypot(vert_rc[:, 0] - r, vert_rc[:, 1] - c)
             i = int(np.argmin(d))
             out.append((i, float(d[i])))
     return out
+
+
+@njit(cache=True)
+def _least_neighbour(cum, cells):
+    """Per cell the least ``cum[n] + step`` over the cell itself (step 0) and its
+    8 neighbours, in :data:`_NEIGHBOURHOOD` order (the first on a tie), and that ``n``."""
+    rows, cols = cum.shape
+    best = np.full(cells.shape[0], np.inf)
+    best_rc = np.zeros((cells.shape[0], 2), np.int64)
+    for i in range(cells.shape[0]):
+        for m in range(9):
+            rr, cc = cells[i, 0] + _NB_R[m], cells[i, 1] + _NB_C[m]
+            if 0 <= rr < rows and 0 <= cc < cols:
+                step = 0.0 if m == 0 else (_SQRT2 if _NB_R[m] != 0 and _NB_C[m] != 0 else 1.0)
+                d = cum[rr, cc] + step
+                if d < best[i]:
+                    best[i] = d
+                    best_rc[i, 0], best_rc[i, 1] = rr, cc
+    return best, best_rc
 
 
 def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) -> np.ndarray:

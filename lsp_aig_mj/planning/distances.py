@@ -28,7 +28,6 @@ from functools import cached_property
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, in_bounds, inflate
 from lsp_aig_mj.planning.fields import _run, field_cells
@@ -43,7 +42,6 @@ ATTACH_RADIUS_CELLS = 4
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 _NEIGHBOURHOOD = np.array([(0, 0), *_OFFSETS], dtype=np.int64)
-_EIGHT = np.ones((3, 3), dtype=bool)
 _SQRT2 = float(np.sqrt(2.0))
 
 
@@ -212,8 +210,7 @@ def goal_frontier_distances_cells(
     space = _goal_space(grid, goal_rc, frontiers, through_seen_goal_space)
     passable = space.copy()
     passable[goal_rc] = True
-    labels, _ = ndimage.label(passable, structure=_EIGHT)
-    mine = labels == labels[goal_rc]
+    mine = component_of(passable, goal_rc)
     cells = np.concatenate([f.cells for f in frontiers])
     owner = np.repeat(np.arange(len(frontiers)), [len(f.cells) for f in frontiers])
     reached = mine[cells[:, 0], cells[:, 1]]
@@ -245,12 +242,34 @@ def component_of(
     mask: np.ndarray, rc: tuple[int, int], box: tuple[slice, slice] | None = None
 ) -> np.ndarray:
     """The 8-connected component of ``mask`` (bool) holding the ``mask`` cell ``rc``: the
-    cells a field from ``rc`` over ``mask`` reaches. ``box``: slices that hold every True
-    cell of ``mask`` (labels only there)."""
+    cells a field from ``rc`` over ``mask`` reaches (one compiled flood fill). ``box``:
+    slices that hold every True cell of ``mask`` (the fill stays there)."""
     rows, cols = box if box is not None else (slice(0, mask.shape[0]), slice(0, mask.shape[1]))
-    labels, _ = ndimage.label(mask[rows, cols], structure=_EIGHT)
     out = np.zeros(mask.shape, dtype=bool)
-    out[rows, cols] = labels == labels[rc[0] - rows.start, rc[1] - cols.start]
+    out[rows, cols] = _flood(np.ascontiguousarray(mask[rows, cols]), rc[0] - rows.start,
+                             rc[1] - cols.start)  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _flood(mask, r, c):
+    """The cells of ``mask`` 8-connected to ``(r, c)`` (a ``mask`` cell)."""
+    rows, cols = mask.shape
+    out = np.zeros((rows, cols), np.bool_)
+    stack = np.empty((rows * cols, 2), np.int64)
+    out[r, c] = True
+    stack[0, 0], stack[0, 1] = r, c
+    top = 0
+    while top >= 0:
+        a, b = stack[top, 0], stack[top, 1]
+        top -= 1
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                rr, cc = a + dr, b + dc
+                if 0 <= rr < rows and 0 <= cc < cols and mask[rr, cc] and not out[rr, cc]:
+                    out[rr, cc] = True
+                    top += 1
+                    stack[top, 0], stack[top, 1] = rr, cc
     return out
 
 

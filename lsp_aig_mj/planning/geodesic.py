@@ -153,6 +153,17 @@ def _traceback(trace, end, cols):
     return np.array(out[::-1], dtype=np.int64)
 
 
+@njit(cache=True)
+def _source(trace, end, cols):
+    """The start cell (padded flat index) that ``end``'s traceback begins at."""
+    offs = _DR * cols + _DC
+    flat = trace.ravel()
+    at = end
+    while flat[at] >= 0:
+        at -= offs[flat[at]]
+    return at
+
+
 class Search:
     """One MCP-equivalent search over ``traversable`` (bool ``(rows, cols)``) from ``starts``.
 
@@ -197,6 +208,15 @@ class Search:
         cols = self.shape[1] + 2
         flat = _traceback(self._trace, (r + 1) * cols + (c + 1), cols)
         return np.stack([flat // cols - 1, flat % cols - 1], axis=1)
+
+    def source(self, end) -> tuple[int, int]:
+        """The start cell of :meth:`traceback`'s path to ``end`` (its first cell)."""
+        r, c = int(end[0]), int(end[1])
+        if not np.isfinite(self.costs[r, c]):
+            raise ValueError("no minimum-cost path was found to the specified end point")
+        cols = self.shape[1] + 2
+        at = int(_source(self._trace, (r + 1) * cols + (c + 1), cols))
+        return at // cols - 1, at % cols - 1
 
 
 def _end_groups(size: int, cols: int, ends, end_groups) -> tuple[np.ndarray, int]:
