@@ -26,10 +26,10 @@ default.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from lsp_aig_mj.grid import FREE, NUM_CLASSES
 from lsp_aig_mj.mapping.partial_map import PartialMap
-from lsp_aig_mj.planning.geodesic import bounding_box
 
 DEFAULT_CLASS_RADIUS_CELLS = 2
 """Half-width (cells) of the window a node's semantic class is voted in."""
@@ -102,27 +102,34 @@ def node_classes(
     need = np.flatnonzero(out[:n] < 0)
     if len(need) == 0:
         return out
-    rows, cols = occ.shape
     valid = (occ == FREE) & (sem >= 0) & (sem < NUM_CLASSES)
     if nearest_radius > 0:
         out[need] = [_nearest_class(sem, valid, cells[i], nearest_radius) for i in need]
         return out
-    box = bounding_box(valid)
-    if box is None:
-        return out
-    # Window counts on the valid cells' box (none lie outside it): integral images there.
-    (b0, b1), (d0, d1) = box
-    r0 = np.clip(np.clip(cells[need, 0] - radius, 0, rows) - b0, 0, b1 - b0)
-    r1 = np.clip(np.clip(cells[need, 0] + radius + 1, 0, rows) - b0, 0, b1 - b0)
-    c0 = np.clip(np.clip(cells[need, 1] - radius, 0, cols) - d0, 0, d1 - d0)
-    c1 = np.clip(np.clip(cells[need, 1] + radius + 1, 0, cols) - d0, 0, d1 - d0)
-    valid, sem = valid[b0:b1, d0:d1], sem[b0:b1, d0:d1]
-    counts = np.zeros((len(need), NUM_CLASSES), dtype=np.int64)
-    for k in range(NUM_CLASSES):
-        integral = np.zeros((b1 - b0 + 1, d1 - d0 + 1), dtype=np.int64)
-        integral[1:, 1:] = np.cumsum(np.cumsum(valid & (sem == k), axis=0), axis=1)
-        counts[:, k] = integral[r1, c1] - integral[r0, c1] - integral[r1, c0] + integral[r0, c0]
-    out[need] = np.where(counts.sum(axis=1) > 0, counts.argmax(axis=1), -1)
+    out[need] = _window_majority(np.ascontiguousarray(sem), np.ascontiguousarray(valid),
+                                 np.ascontiguousarray(cells[need], np.int64), int(radius),
+                                 NUM_CLASSES)  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _window_majority(sem, valid, cells, radius, num_classes):
+    """Per cell the most frequent class of the ``valid`` cells in its ``(2 radius + 1)``
+    square window (clipped to the grid; the lowest class on a tie), ``-1`` with none."""
+    rows, cols = sem.shape
+    out = np.full(cells.shape[0], -1, np.int64)
+    counts = np.zeros(num_classes, np.int64)
+    for i in range(cells.shape[0]):
+        counts[:] = 0
+        for r in range(max(cells[i, 0] - radius, 0), min(cells[i, 0] + radius + 1, rows)):
+            for c in range(max(cells[i, 1] - radius, 0), min(cells[i, 1] + radius + 1, cols)):
+                if valid[r, c]:
+                    counts[sem[r, c]] += 1
+        best = 0
+        for k in range(num_classes):
+            if counts[k] > best:
+                best = counts[k]
+                out[i] = k
     return out
 
 

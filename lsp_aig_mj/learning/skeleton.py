@@ -50,18 +50,33 @@ def skeleton_mask(partial_map: PartialMap, frontiers: list[Frontier]) -> np.ndar
     """Skeleton of free + unknown space (frontiers closed but for two cells), on observed free."""
     occ = partial_map.occupancy
     space = occ != OCCUPIED
-    for f in frontiers:
-        cells = np.asarray(f.cells, dtype=np.int64).reshape(-1, 2)
-        space[cells[:, 0], cells[:, 1]] = False
-        sub = np.asarray(f.subgoal_rc, dtype=np.int64)
-        keep = [sub]
-        if len(cells) > 1:
-            d2 = ((cells - sub) ** 2).sum(axis=1)
-            d2[(cells == sub).all(axis=1)] = np.iinfo(np.int64).max
-            keep.append(cells[int(np.argmin(d2))])
-        for r, c in keep:
-            space[r, c] = occ[r, c] != OCCUPIED
+    if frontiers:
+        cells = np.concatenate([np.asarray(f.cells, np.int64).reshape(-1, 2) for f in frontiers])
+        subgoals = np.array([f.subgoal_rc for f in frontiers], np.int64).reshape(-1, 2)
+        first = np.r_[0, np.cumsum([len(f.cells) for f in frontiers])]
+        _close_frontiers(space, occ != OCCUPIED, cells, first, subgoals)
     return thin(space) & (occ == FREE)
+
+
+@njit(cache=True)
+def _close_frontiers(space, open_, cells, first, subgoals):
+    """Block each frontier's cells ``cells[first[i]:first[i + 1]]`` in ``space``, then reopen
+    (where ``open_``) its subgoal and the frontier cell nearest it (the first on a tie)."""
+    for i in range(subgoals.shape[0]):
+        for j in range(first[i], first[i + 1]):
+            space[cells[j, 0], cells[j, 1]] = False
+        sr, sc = subgoals[i, 0], subgoals[i, 1]
+        space[sr, sc] = open_[sr, sc]
+        if first[i + 1] - first[i] > 1:
+            best, at = np.iinfo(np.int64).max, -1
+            for j in range(first[i], first[i + 1]):
+                dr, dc = cells[j, 0] - sr, cells[j, 1] - sc
+                d2 = dr * dr + dc * dc
+                if (dr != 0 or dc != 0) and d2 < best:
+                    best, at = d2, j
+            if at < 0:  # every cell is the subgoal: argmin's first
+                at = first[i]
+            space[cells[at, 0], cells[at, 1]] = open_[cells[at, 0], cells[at, 1]]
 
 
 # Zhang-Suen's removal classes by 8-neighbourhood code (scikit-image's
@@ -98,23 +113,31 @@ def _zhang_suen(img, lut):
     cols = img.shape[1]
     flat = img.ravel()
     offs = np.array([-cols - 1, -cols, -cols + 1, 1, cols + 1, cols, cols - 1, -1])
-    todo = np.zeros((2, flat.size), np.int64)
+    todo = np.empty((2, flat.size), np.int32)  # per pass, the pixels to look at
     count = np.zeros(2, np.int64)
     dirty = np.zeros((2, flat.size), np.uint8)
     for p in range(flat.size):
         if flat[p]:
+            code = 0
+            for j in range(8):
+                code += flat[p + offs[j]] << j
+            if code == 255:  # an interior pixel stays until a neighbour goes
+                continue
             for k in range(2):
                 todo[k, count[k]] = p
                 count[k] += 1
                 dirty[k, p] = 1
-    removed = np.empty(flat.size, np.int64)
+    removed = np.empty(flat.size, np.int32)
+    batch = np.empty(flat.size, np.int32)
     while True:
         any_removed = False
         for k in range(2):
-            batch = todo[k, : count[k]].copy()
+            size = count[k]
+            batch[:size] = todo[k, :size]
             count[k] = 0
             n = 0
-            for p in batch:
+            for i in range(size):
+                p = batch[i]
                 dirty[k, p] = 0
                 if not flat[p]:
                     continue
