@@ -11,6 +11,7 @@ from skimage.morphology import skeletonize
 
 from lsp_aig_mj.grid import distance_field_cells
 from lsp_aig_mj.learning.skeleton import thin
+from lsp_aig_mj.planning.distances import component_of
 from lsp_aig_mj.planning.fields import field_cells
 from lsp_aig_mj.planning.geodesic import Search, bounding_box
 
@@ -42,6 +43,7 @@ def test_search_is_mcp_geometric_bit_for_bit():
         reached = np.argwhere(np.isfinite(mine.costs))
         for r, c in reached[rng.permutation(len(reached))[:10]]:
             assert np.array_equal(np.asarray(mcp.traceback((r, c))), mine.traceback((r, c)))
+            assert mine.source((r, c)) == tuple(mine.traceback((r, c))[0])
 
 
 def test_search_traceback_of_an_unreached_cell_raises():
@@ -74,6 +76,23 @@ def test_field_cells_with_end_groups_stops_with_exact_values():
     assert np.array_equal(part[popped], full[popped]) and popped.sum() < np.isfinite(full).sum()
 
 
+def test_component_of_is_the_labelled_component():
+    """The flood fill keeps ndimage.label's 8-connected component of the cell, in a box or not."""
+    rng = np.random.default_rng(4)
+    for _ in range(100):
+        rows, cols = (int(v) for v in rng.integers(1, 40, size=2))
+        mask = rng.random((rows, cols)) < rng.uniform(0.2, 0.8)
+        if not mask.any():
+            continue
+        cells = np.argwhere(mask)
+        rc = tuple(int(v) for v in cells[rng.integers(len(cells))])
+        labels, _ = ndimage.label(mask, structure=np.ones((3, 3), bool))
+        expect = labels == labels[rc]
+        assert np.array_equal(component_of(mask, rc), expect)
+        (r0, r1), (c0, c1) = bounding_box(mask)
+        assert np.array_equal(component_of(mask, rc, (slice(r0, r1), slice(c0, c1))), expect)
+
+
 def test_thin_is_skeletonize():
     rng = np.random.default_rng(3)
     for _ in range(200):
@@ -81,6 +100,9 @@ def test_thin_is_skeletonize():
         img = rng.random((rows, cols)) < rng.uniform(0.2, 0.95)
         if rng.random() < 0.5:
             img = ndimage.binary_opening(img) | ndimage.binary_closing(img)
+        if rng.random() < 0.3:  # a solid block: interior pixels that wait for the border
+            r, c = (int(v) for v in rng.integers(0, 30, size=2))
+            img[r : r + 25, c : c + 25] = True
         assert np.array_equal(thin(img), skeletonize(img))
 
 
