@@ -11,6 +11,7 @@ from skimage.morphology import skeletonize
 
 from lsp_aig_mj.grid import distance_field_cells
 from lsp_aig_mj.learning.skeleton import thin
+from lsp_aig_mj.planning import fields
 from lsp_aig_mj.planning.distances import component_of
 from lsp_aig_mj.planning.fields import field_cells
 from lsp_aig_mj.planning.geodesic import Search, bounding_box
@@ -106,15 +107,19 @@ def test_thin_is_skeletonize():
         assert np.array_equal(thin(img), skeletonize(img))
 
 
-def test_resumed_fields_are_the_fields_of_the_changed_grid():
+@pytest.mark.parametrize("cap", [4096, 8])
+def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
     """A field resumed from the last one of the same tag and start (cells blocked and
-    unblocked, early stops before and after) equals a fresh field, cell for cell."""
+    unblocked, beside the start or in blocks, with ends asked for or not) is the whole
+    fresh field, cell for cell: repaired, or searched afresh when the repair's queue
+    (``cap``) overflows."""
+    monkeypatch.setattr(fields, "_REPAIR_CAP", cap)
     rng = np.random.default_rng(4)
     trav = rng.random((45, 50)) < 0.8
     start = [(22, 25)]
     for step in range(60):
         flip = rng.random(trav.shape) < rng.choice([0.0, 0.002, 0.02])
-        if step % 7 == 0:  # a change beside the start: the search restarts from it
+        if step % 7 == 0:  # a change beside the start
             flip[21:24, 24:27] = rng.random((3, 3)) < 0.5
             flip[22, 25] = False
         if rng.random() < 0.3:  # a block of change, like a scan
@@ -125,19 +130,8 @@ def test_resumed_fields_are_the_fields_of_the_changed_grid():
         if step % 3:
             ends = np.argwhere(trav)[rng.choice(int(trav.sum()), size=3)]
             groups = np.array([1, 2, 2]) if step % 2 else None
-        got = field_cells(trav, start, ends, groups, resume="test")
-        fresh = field_cells(trav, start, ends, groups)
-        full = distance_field_cells(trav, np.array(start))
-        settled = np.isfinite(got)
-        assert np.array_equal(got[settled], full[settled])
-        if ends is None:
-            assert np.array_equal(got, full)
-        else:  # every cost up to the last group's nearest end is there, as in a fresh search
-            ids = np.arange(1, len(ends) + 1) if groups is None else groups
-            cost = full[ends[:, 0], ends[:, 1]]
-            horizon = max(cost[ids == i].min() for i in set(ids.tolist()))
-            below = np.isfinite(full) & (full <= horizon)
-            assert settled[below].all() and np.isfinite(fresh[below]).all()
+        got = field_cells(trav, start, ends, groups, resume=f"test {cap}")
+        assert np.array_equal(got, distance_field_cells(trav, np.array(start)))
 
 
 def _shortcut_reference(path_rc: np.ndarray, traversable: np.ndarray) -> np.ndarray:

@@ -2,22 +2,22 @@
 
 A field's cost at a cell is the least ``cost(neighbour) + step`` over its
 neighbours (``step`` 1 or ``sqrt(2)``, added in floating point as MCP adds it),
-and that system has one solution whatever order a search settles the cells in:
-so only the tracebacks depend on MCP's heap (:mod:`lsp_aig_mj.planning.geodesic`
-keeps it for paths), not the costs. Every step costs at least 1, so once the
-cheapest queued cost lies in ``[k, k + 1)`` every queued cost below ``k + 1`` is
-final: the search settles a whole bucket of width 1 at a time, in any order.
+and that system has one solution whatever order a search settles the cells in (each
+cost is given by a strictly cheaper neighbour, every step adding at least 1: two
+solutions would first differ at a cell whose giver they share), so only the
+tracebacks depend on MCP's heap (:mod:`lsp_aig_mj.planning.geodesic` keeps it for
+paths), not the costs. Every step costs at least 1, so once the cheapest queued cost
+lies in ``[k, k + 1)`` every queued cost below ``k + 1`` is final: the search settles
+a whole bucket of width 1 at a time, in any order.
 
-Resuming. A field from the same starts over a changed traversable set keeps every
-cost below ``V``: the least old cost of a cell that stopped being traversable, of
-a neighbour of a cell that became traversable, and of the old search's horizon
-(what it had settled when it stopped). Below ``V`` the new system has the same
-solution (each such cost is reached through cells below it, none of which
-changed), so the search restarts at bucket ``floor(V)`` from the old costs below
-it and the queue they imply. This is what ``resume`` (a tag naming one kind of
-field) does: the goal fields change only near the robot between replans. The last
-field of each tag and start is kept here (:data:`_KEPT`), whichever caller made it:
-any old field of the same starts gives the same new costs.
+Resuming. That one solution also makes a field repairable: ``resume`` (a tag naming
+one kind of field) keeps the whole field of each tag and start set, and the next call
+over a changed traversable set repairs it (:func:`_repair`) instead of searching again.
+Between two replans a goal field changes at a few hundred of its ~40,000 cells, so
+the repair touches those and their neighbours only (past :data:`_REPAIR_CAP` queued
+cells it gives up and the field is searched afresh). The last field of each tag and
+start is kept here (:data:`_KEPT`), whichever caller made it: any old field of the same
+starts gives the same new costs.
 """
 
 from __future__ import annotations
@@ -29,15 +29,17 @@ from lsp_aig_mj.planning.geodesic import (
     _DC,
     _DR,
     _LEN,
+    _append,
     _end_groups,
     _padded_flat,
+    _pop,
+    _sift,
     bounding_box,
     in_grid,
 )
 
-_KEPT: dict[tuple, tuple[np.ndarray, np.ndarray, float]] = {}
-"""Per (tag, grid shape, start cells): the last padded passable mask, its costs and
-horizon (every cost below it settled; ``inf``: the whole field)."""
+_KEPT: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+"""Per (tag, grid shape, start cells): the last padded passable mask and its whole field."""
 _MAX_KEPT = 48
 
 
@@ -97,44 +99,113 @@ def _run(open_, tent, k, group, need, seen, found, cum):
     return np.inf
 
 
+_REPAIR_CAP = 4096
+"""Most cells a repair queues at once; past it the field is searched afresh instead."""
+
+
 @njit(cache=True)
-def _restart(passable, old_pass, old_cum, old_horizon, open_, tent, group, need, seen, cum):
-    """Load the old costs below ``floor(V)`` (module docstring) into ``cum`` and the queue
-    they imply into ``tent``; returns ``(floor(V), end groups already settled)``."""
+def _queue(tree, refs, where, count, cap, value, cell):
+    """Queue ``cell`` at ``value``, or lower its queued value; returns the new count, or
+    ``-1`` when the queue is full."""
+    at = where[cell]
+    if at >= 0:
+        if tree[cap + at] > value:
+            tree[cap + at] = value
+            _sift(tree, cap + at)
+        return count
+    if count == cap:
+        return -1
+    _append(tree, refs, where, count, cap, value, cell)
+    return count + 1
+
+
+@njit(cache=True)
+def _repair(passable, old_pass, cum, starts, cap):
+    """Turn ``cum``, the whole field over ``old_pass``, into the whole field over
+    ``passable`` (padded; the same flat ``starts``), in place; False (``cum`` spoilt) when
+    more than ``cap`` cells would queue at once.
+
+    1. Cells no longer passable lose their cost. A cell whose cost no neighbour with a
+       kept cost still gives (``cost + step == its cost``) loses its own: checked in
+       increasing order of the old costs, so a cell's possible givers (all cheaper) are
+       settled first; each lost cost puts the dearer neighbours up for the check.
+    2. Every cell that lost its cost or became passable takes the least ``cost + step``
+       of its neighbours; a Dijkstra from those lowers what it can (a new opening may
+       shorten kept costs too).
+
+    The result solves the field's equations, and they have one solution (module
+    docstring): a fresh search gives the same costs, bit for bit.
+    """
     cols = passable.shape[1]
-    flat_pass, flat_old_pass = passable.ravel(), old_pass.ravel()
-    flat_old, flat_cum = old_cum.ravel(), cum.ravel()
+    flat_pass, flat_old, flat_cum = passable.ravel(), old_pass.ravel(), cum.ravel()
     offs = _DR * cols + _DC
-    v = old_horizon
+    keep = np.zeros(flat_pass.size, np.uint8)  # 1: a start (never loses its 0)
+    for p in starts:
+        keep[p] = 1
+    tree = np.full(2 * cap, np.inf)
+    refs = np.empty(cap, np.int64)
+    where = np.full(flat_pass.size, -1, np.int64)
+    count = 0
+    lost = []
+    opened = []
     for p in range(flat_pass.size):
-        if flat_pass[p] == flat_old_pass[p]:
+        if flat_pass[p] == flat_old[p]:
             continue
-        if flat_old_pass[p]:  # no longer traversable
-            v = min(v, flat_old[p])
-        else:  # newly traversable: reached from its neighbours
-            for m in range(8):
-                v = min(v, flat_old[p + offs[m]])
-    k = np.floor(v) if v < np.inf else np.inf
-    found = 0
-    for p in range(flat_pass.size):
-        if flat_old[p] < k:
-            flat_cum[p] = flat_old[p]
-            open_[p] = 0
-            g = group[p]
-            if g > 0 and g <= need and not seen[g]:
-                seen[g] = 1
-                found += 1
-    for p in range(flat_pass.size):
-        # Only costs within a step of k can queue an open neighbour (the others' neighbours
-        # are all settled, or blocked).
-        if k - 1.5 <= flat_old[p] < k:
+        if flat_pass[p]:
+            opened.append(p)
+        elif flat_cum[p] < np.inf:
+            lost.append(p)
+            old = flat_cum[p]
+            flat_cum[p] = np.inf
             for m in range(8):
                 nb = p + offs[m]
-                if open_[nb]:
-                    new = flat_old[p] + _LEN[m]
-                    if new < tent[nb]:
-                        tent[nb] = new
-    return k, found
+                if flat_pass[nb] and not keep[nb] and old < flat_cum[nb] < np.inf:
+                    count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
+                    if count < 0:
+                        return False
+    while count > 0:
+        cost, c = _pop(tree, refs, where, count, cap)
+        count -= 1
+        given = False
+        for m in range(8):
+            if flat_cum[c + offs[m]] + _LEN[m] == cost:
+                given = True
+                break
+        if given:
+            continue
+        lost.append(c)
+        flat_cum[c] = np.inf
+        for m in range(8):
+            nb = c + offs[m]
+            if flat_pass[nb] and not keep[nb] and cost < flat_cum[nb] < np.inf:
+                count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
+                if count < 0:
+                    return False
+    for group in (lost, opened):
+        for p in group:
+            if not flat_pass[p]:
+                continue
+            best = np.inf
+            for m in range(8):
+                best = min(best, flat_cum[p + offs[m]] + _LEN[m])
+            if best < flat_cum[p]:
+                flat_cum[p] = best
+                count = _queue(tree, refs, where, count, cap, best, p)
+                if count < 0:
+                    return False
+    while count > 0:
+        value, p = _pop(tree, refs, where, count, cap)
+        count -= 1
+        for m in range(8):
+            nb = p + offs[m]
+            if flat_pass[nb]:
+                new = value + _LEN[m]
+                if new < flat_cum[nb]:
+                    flat_cum[nb] = new
+                    count = _queue(tree, refs, where, count, cap, new, nb)
+                    if count < 0:
+                        return False
+    return True
 
 
 def field_cells(
@@ -147,8 +218,9 @@ def field_cells(
     stops after the bucket in which it reached the last end (a cell of every group);
     the cells it did not settle are ``inf``, and every cost below the last end's is
     there. Without ``resume`` it searches the bounding box of the traversable cells
-    and the starts; with it, the whole grid, from the last field of that tag and those
-    starts when there is one (module docstring).
+    and the starts; with it, the whole field over the whole grid (``ends`` then change
+    nothing), repaired from the last field of that tag and those starts when there is
+    one (module docstring).
     """
     starts = np.asarray(starts, dtype=np.int64).reshape(-1, 2)
     starts = starts[in_grid(starts, traversable.shape)]
@@ -174,35 +246,29 @@ def field_cells(
 
 
 def _field(traversable: np.ndarray, starts: np.ndarray, ends, end_groups, resume) -> np.ndarray:
-    """The bucket search on ``traversable`` (cells on the grid), padded by a blocked border."""
+    """The bucket search on ``traversable`` (cells on the grid), padded by a blocked border;
+    with ``resume``, the whole field, repaired from the last one of that tag and starts."""
     rows, cols = traversable.shape
     passable = np.zeros((rows + 2, cols + 2), np.uint8)
     passable[1:-1, 1:-1] = traversable
     flat_starts = _padded_flat(starts, cols)
     passable.reshape(-1)[flat_starts] = 1
-    group, need = _end_groups(passable.size, cols, ends, end_groups)
-    seen = np.zeros(need + 1, np.uint8)
-    cum = np.full(passable.shape, np.inf)
-    open_ = passable.reshape(-1).copy()
-    tent = np.full(passable.size, np.inf)
     key = None if resume is None else (resume, passable.shape, flat_starts.tobytes())
     kept = _KEPT.get(key) if key is not None else None
-    if kept is None:
+    if kept is not None and _repair(passable, kept[0], kept[1], flat_starts, _REPAIR_CAP):
+        cum = kept[1]
+    else:
+        if key is not None:
+            ends = end_groups = None  # a field to keep is a whole one
+        group, need = _end_groups(passable.size, cols, ends, end_groups)
+        seen = np.zeros(need + 1, np.uint8)
+        cum = np.full(passable.shape, np.inf)
+        open_ = passable.reshape(-1).copy()
+        tent = np.full(passable.size, np.inf)
         tent[flat_starts] = 0.0
-        k, found = 0, 0
-    else:
-        old_pass, old_cum, old_horizon = kept
-        k, found = _restart(passable, old_pass, old_cum, old_horizon, open_, tent, group,
-                            need, seen, cum)  # fmt: skip
-        tent[flat_starts[open_[flat_starts] == 1]] = 0.0  # a restart at bucket 0: the starts
-    if need > 0 and found >= need:
-        horizon = float(k)
-    elif k == np.inf:
-        horizon = np.inf  # nothing changed below the old horizon, and it was the whole field
-    else:
-        horizon = _run(open_, tent, int(k), group, need, seen, found, cum)
+        _run(open_, tent, 0, group, need, seen, 0, cum)
     if key is not None:
-        _keep(key, (passable, cum, horizon))  # kept as is: only copies leave this module
+        _keep(key, (passable, cum))  # kept as is: only copies leave this module
     return cum[1:-1, 1:-1].copy()
 
 
