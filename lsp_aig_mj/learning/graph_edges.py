@@ -16,7 +16,6 @@ from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.distances import (
     PlanningGrid,
     attach_cell,
-    component_of,
     field_at_cells,
     make_planning_grid,
 )
@@ -119,34 +118,17 @@ def _least_neighbour(cum, cells):
 def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) -> np.ndarray:
     """Optimistic goal distance (cells) of each cell: unknown counted free, inflated walls
     blocked; cells in the inflation band are entered by a step or attached (``inf``: not
-    reached)."""
+    reached). The field is kept whole between calls and repaired where the grid changed
+    (:mod:`~lsp_aig_mj.planning.fields`)."""
     goal = (int(goal_rc[0]), int(goal_rc[1]))
     trav, passable = grid.optimistic_traversable, grid.passable
     start = attach_cell(trav, passable, goal)
     if start is None:
         return np.full(len(cells), np.inf)
-    # The field only where this reads it (a search that stops there): each cell and its
-    # neighbours, or the cell it attaches to, among the cells the field reaches.
-    reached = component_of(trav, start[0])
-    hops: dict[int, tuple[tuple[int, int], float]] = {}
-    near = (cells[:, None, :] + _NEIGHBOURHOOD[None]).reshape(-1, 9, 2)
-    ok = in_grid(near.reshape(-1, 2), trav.shape).reshape(-1, 9)
-    wanted = [near[ok]]
-    hit = np.zeros(ok.shape, dtype=bool)
-    hit[ok] = reached[near[ok][:, 0], near[ok][:, 1]]
-    touched = hit.any(axis=1)
-    for i in np.flatnonzero(~touched).tolist():
-        attached = attach_cell(trav, passable, tuple(cells[i]))
-        if attached is not None:
-            hops[i] = attached
-            wanted.append(np.array([attached[0]]))
-    flat = np.unique(np.ravel_multi_index(np.concatenate(wanted).T, trav.shape))
-    ends = np.stack(np.unravel_index(flat, trav.shape), axis=1)
-    ends = ends[reached[ends[:, 0], ends[:, 1]]]
-    field = field_cells(trav, np.array([start[0]]), ends, resume="goal, optimistic") + start[1]
+    field = field_cells(trav, np.array([start[0]]), resume="goal, optimistic") + start[1]
     out = field_at_cells(field, cells)
     for i in np.flatnonzero(~np.isfinite(out)).tolist():
-        attached = hops.get(i) or attach_cell(trav, passable, tuple(cells[i]))
+        attached = attach_cell(trav, passable, tuple(cells[i]))
         if attached is not None:
             out[i] = field[attached[0]] + attached[1]
     return out

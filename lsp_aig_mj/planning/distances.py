@@ -195,30 +195,16 @@ def goal_frontier_distances_cells(
     frontiers: list[Frontier],
     through_seen_goal_space: bool = False,
 ) -> np.ndarray:
-    """``frontier_distances_cells(goal_distance_field_cells(...), frontiers)``, exactly,
-    from a search that stops once it has reached every frontier it can reach.
-
-    Every frontier cell is traversable in this field, so a frontier's distance is the
-    cost of its first cell the search pops; frontiers outside the goal's component
-    (8-connected labels) are ``inf`` without a search.
-    """
+    """``frontier_distances_cells(goal_distance_field_cells(...), frontiers)``, from the
+    goal field kept whole between calls and repaired where the grid changed
+    (:mod:`~lsp_aig_mj.planning.fields`): the same costs, bit for bit."""
     if not frontiers:
         return np.zeros(0)
     goal_rc = (int(goal_rc[0]), int(goal_rc[1]))
     if not in_bounds(np.array(goal_rc), grid.shape):
         return np.full(len(frontiers), np.inf)
     space = _goal_space(grid, goal_rc, frontiers, through_seen_goal_space)
-    passable = space.copy()
-    passable[goal_rc] = True
-    mine = component_of(passable, goal_rc)
-    cells = np.concatenate([f.cells for f in frontiers])
-    owner = np.repeat(np.arange(len(frontiers)), [len(f.cells) for f in frontiers])
-    reached = mine[cells[:, 0], cells[:, 1]]
-    cells, owner = cells[reached], owner[reached]
-    if len(cells) == 0:
-        return np.full(len(frontiers), np.inf)
-    _, group = np.unique(owner, return_inverse=True)
-    field = field_cells(space, np.array([goal_rc]), cells, group + 1, resume="goal, unknown space")
+    field = field_cells(space, np.array([goal_rc]), resume="goal, unknown space")
     return frontier_distances_cells(field, frontiers)
 
 
