@@ -281,13 +281,32 @@ def _keep(key: tuple, value: tuple) -> None:
 
 
 def load_kernels() -> None:
-    """Load (or compile) every compiled kernel of the planners once, on tiny grids."""
-    from lsp_aig_mj.learning.skeleton import thin
+    """Load (or compile) every compiled kernel of the planners once, on tiny grids: the
+    fields (repairs included), the searches, and a graph's skeleton, attachments and
+    classes."""
+    from lsp_aig_mj.grid import FREE, OCCUPIED, UNKNOWN
+    from lsp_aig_mj.learning.graph import build_graph
+    from lsp_aig_mj.mapping.partial_map import PartialMap
+    from lsp_aig_mj.planning.distances import (
+        component_of,
+        frontier_pairwise_distances_cells,
+        make_planning_grid,
+    )
+    from lsp_aig_mj.planning.frontiers import FrontierTracker, detect_frontiers
     from lsp_aig_mj.planning.geodesic import Search
 
     trav = np.ones((4, 4), dtype=bool)
     field_cells(trav, [(0, 0)], [(3, 3)])
     field_cells(trav, [(0, 0)], resume="load_kernels")
+    trav[1, 1] = False
     field_cells(trav, [(0, 0)], resume="load_kernels")
-    Search(trav, [(0, 0)], [(3, 3)]).traceback((3, 3))
-    thin(trav)
+    search = Search(trav, [(0, 0)], [(3, 3)])
+    search.traceback((3, 3)), search.source((3, 3))
+    component_of(trav, (0, 0))
+    pm = PartialMap((9, 12), 0.4)
+    pm.occupancy[:] = UNKNOWN
+    pm.occupancy[2:7, 2:10] = OCCUPIED  # a corridor open at both ends: two frontiers
+    pm.occupancy[3:6, 2:10] = FREE
+    frontiers = FrontierTracker(2.0, 0.4).update(detect_frontiers(pm.occupancy, 0.4, 0.4))
+    frontier_pairwise_distances_cells(make_planning_grid(pm.occupancy, 0.4, 0.0), frontiers)
+    build_graph(pm, frontiers, np.array([4.0, 1.8]), inflation_m=0.0)
