@@ -109,19 +109,25 @@ def thin(space: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _zhang_suen(img, lut):
-    """Thin ``img`` (uint8, zero border) in place: the passes of skimage's loop."""
+    """Thin ``img`` (uint8, zero border) in place: the passes of skimage's loop.
+
+    Each pixel's 8-neighbourhood code is kept up to date as pixels go (bit ``j``:
+    neighbour ``offs[j]`` is set), so a pass reads one code per pixel it looks at.
+    """
     cols = img.shape[1]
     flat = img.ravel()
     offs = np.array([-cols - 1, -cols, -cols + 1, 1, cols + 1, cols, cols - 1, -1])
+    code = np.zeros(flat.size, np.uint8)
     todo = np.empty((2, flat.size), np.int32)  # per pass, the pixels to look at
     count = np.zeros(2, np.int64)
     dirty = np.zeros((2, flat.size), np.uint8)
     for p in range(flat.size):
         if flat[p]:
-            code = 0
+            c = 0
             for j in range(8):
-                code += flat[p + offs[j]] << j
-            if code == 255:  # an interior pixel stays until a neighbour goes
+                c |= flat[p + offs[j]] << j
+            code[p] = c
+            if c == 255:  # an interior pixel stays until a neighbour goes
                 continue
             for k in range(2):
                 todo[k, count[k]] = p
@@ -141,10 +147,7 @@ def _zhang_suen(img, lut):
                 dirty[k, p] = 0
                 if not flat[p]:
                     continue
-                code = 0
-                for j in range(8):
-                    code += flat[p + offs[j]] << j
-                v = lut[code]
+                v = lut[code[p]]
                 if v == 3 or (v == 1 and k == 0) or (v == 2 and k == 1):
                     removed[n] = p
                     n += 1
@@ -153,6 +156,7 @@ def _zhang_suen(img, lut):
             for i in range(n):
                 for j in range(8):
                     q = removed[i] + offs[j]
+                    code[q] &= ~np.uint8(1 << ((j + 4) % 8))  # q's neighbour opposite j
                     if flat[q]:
                         for kk in range(2):
                             if not dirty[kk, q]:
