@@ -1,4 +1,4 @@
-"""The LSP expected-cost model over frontier orderings and its exact search (numpy only).
+"""The LSP expected-cost model over frontier orderings and its exact search.
 
 Names follow the paper (Eq. 2, 3) and the lab's ``modules/lsp/lsp/core.py``
 (``FState``, ``get_ordering_cost``). Each frontier ``i`` of
@@ -47,10 +47,11 @@ standing at frontier ``l`` with the frontiers ``R`` still to visit::
 
 ``Q(a)`` (the paper's Q of going to ``a`` first, then following the best
 ordering of the rest) comes for every ``a`` from the same tables; the best
-first action is ``argmin_a Q(a)`` (lowest index among exact ties). Subsets of
-equal size are processed at once (arrays ``(m, subsets, l)``), O(2^n n^2) work,
-and no cost-bound pruning is used, so the search stays exact when ``E`` is
-negative (where the lab's branch and bound is not admissible).
+first action is ``argmin_a Q(a)`` (lowest index among exact ties). One compiled
+loop fills ``G`` over the subsets as bit masks in increasing order (a subset's
+smaller ones come first), O(2^n n^2) work, and no cost-bound pruning is used, so
+the search stays exact when ``E`` is negative (where the lab's branch and bound is
+not admissible).
 
 Unreachable frontiers (infinite ``robot_dist``) should be removed by the
 caller; :func:`best_ordering` leaves them out of the search anyway (they get
@@ -61,11 +62,11 @@ without NaNs, so a finite-cost first action is returned whenever one exists.
 
 from __future__ import annotations
 
-import functools
 import time
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 MAX_SEARCH_SIZE = 16
 """Largest number of frontiers :func:`best_ordering` accepts (the tables grow as 2^n n)."""
@@ -168,92 +169,73 @@ def ordering_cost(
     return float(total)
 
 
-@dataclass(frozen=True, eq=False)
-class _SubsetTables:
-    """Subsets of ``range(n)`` stored in order of size (then value), cached per ``n``.
+@njit(cache=True)
+def _cost_to_go(F, P, c):
+    """``G`` ``(2^n, n)`` with ``G[R, l] = G(R, l)`` (``R`` a bit mask) for every subset of
+    1 to ``n - 1`` frontiers and frontier ``l``; rows with ``l`` in ``R`` are computed too
+    but meaningless. Masks in increasing order: ``R - {m}`` comes before ``R``.
 
-    ``position[mask]``: row of ``mask`` in that order. Per size k = 1..n-1,
-    ``layers[k - 1] = (start, stop, gather, penalty)``: the subsets of size k are
-    rows ``start:stop``; ``gather[m, j]`` is the flat index (row * n + m) of
-    ``G(R_j - {m}, m)`` for the j-th of them (0 where m is not in R_j) and
-    ``penalty[m, j]`` is 0 where m is in R_j, ``inf`` where not.
+    ``G(R, l) = min over m in R of c_m + (1 - P_m) G(R - {m}, m) + F[l, m]``, with
+    nothing after a frontier of ``P_m = 1`` (``0 * inf = 0``); the sums in numpy's order
+    (the vectorised form this replaces), so the costs are the same to the bit.
     """
-
-    position: np.ndarray
-    layers: tuple[tuple[int, int, np.ndarray, np.ndarray], ...]
-
-
-@functools.cache
-def _subset_tables(n: int) -> _SubsetTables:
-    masks_all = np.arange(1 << n, dtype=np.int64)
-    bits = ((masks_all[:, None] >> np.arange(n)) & 1).astype(bool)
-    popcount = bits.sum(axis=1)
-    by_size = np.argsort(popcount, kind="stable")
-    position = np.empty(1 << n, dtype=np.int64)
-    position[by_size] = np.arange(1 << n)
-    starts = np.searchsorted(popcount[by_size], np.arange(n + 1))
-    layers = []
-    for k in range(1, n):
-        start, stop = int(starts[k]), int(starts[k + 1])
-        masks = by_size[start:stop]
-        member = bits[masks].T  # (m, s)
-        without = masks[None, :] ^ (np.int64(1) << np.arange(n))[:, None]
-        gather = np.where(member, position[without] * n + np.arange(n)[:, None], 0)
-        penalty = np.where(member, 0.0, np.inf)
-        for arr in (gather, penalty):
-            arr.setflags(write=False)
-        layers.append((start, stop, gather, penalty))
-    position.setflags(write=False)
-    return _SubsetTables(position=position, layers=tuple(layers))
-
-
-def _cost_to_go_tables(F: np.ndarray, P: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """``G`` with ``G[position[R], l] = G(R, l)`` for every subset ``R`` and frontier ``l``.
-
-    ``(2^n, n)``; rows with ``l`` in ``R`` are computed too but meaningless.
-    """
-    n = len(P)
-    tables = _subset_tables(n)
+    n = P.shape[0]
     G = np.zeros((1 << n, n))
-    flat = G.reshape(-1)
-    one_minus_p = (1.0 - P)[:, None]
-    c_col = c[:, None]
-    certain = np.flatnonzero(P == 1.0)  # nothing after them counts (0 * inf = 0)
-    FT = np.ascontiguousarray(F.T)[:, None, :]  # (m, 1, l)
-    for start, stop, gather, penalty in tables.layers:
-        after = flat[gather]  # (m, s): G(R - {m}, m)
-        if len(certain):
-            after[certain] = 0.0
-        inner = c_col + one_minus_p * after + penalty  # (m, s)
-        # Reduce over the leading axis m: elementwise minima, much faster than a
-        # reduction over a short trailing axis.
-        G[start:stop] = (inner[:, :, None] + FT).min(axis=0)  # (m, s, l) -> (s, l)
+    FT = np.ascontiguousarray(F.T)  # FT[m, l] = F[l, m]
+    full = (1 << n) - 1
+    for R in range(1, full):
+        row = G[R]
+        row[:] = np.inf
+        for m in range(n):
+            if not (R >> m) & 1:
+                continue
+            after = 0.0 if P[m] == 1.0 else G[R ^ (1 << m), m]
+            v = (c[m] + (1.0 - P[m]) * after) + 0.0
+            for l in range(n):
+                row[l] = min(row[l], v + FT[m, l])
     return G
+
+
+@njit(cache=True)
+def _first_and_order(D, F, P, c, G):
+    """Each frontier's Q as the first (``D + c + (1 - P) G(rest, i)``, ``0 * inf = 0``), and
+    the ordering that follows the least one by the argmin of the same recursion (the
+    first on a tie); the sums in numpy's order, as :func:`_cost_to_go`'s."""
+    n = D.shape[0]
+    full = (1 << n) - 1
+    q = np.empty(n)
+    for i in range(n):
+        w = 1.0 - P[i]
+        tail = 0.0 if w == 0 else w * G[full ^ (1 << i), i]
+        q[i] = (D[i] + c[i]) + tail
+    first = np.argmin(q)
+    order = np.empty(n, np.int64)
+    order[0] = first
+    remaining, last = full ^ (1 << first), first
+    for k in range(1, n):
+        best, pick = np.inf, -1
+        for m in range(n):
+            if not (remaining >> m) & 1:
+                continue
+            w = 1.0 - P[m]
+            after = 0.0 if w == 0 else G[remaining ^ (1 << m), m]
+            step = (F[last, m] + c[m]) + w * after
+            if pick < 0 or step < best:
+                best, pick = step, m
+        order[k] = pick
+        remaining ^= 1 << pick
+        last = pick
+    return q, order
 
 
 def _search(D, F, P, S, E) -> SearchResult:
     """Exact search on validated arrays with every ``D`` finite."""
-    n = len(D)
     c = _local_costs(P, S, E)
-    one_minus_p = 1.0 - P
-    full = (1 << n) - 1
-    G = _cost_to_go_tables(F, P, c)
-    position = _subset_tables(n).position
-    rest = full ^ (1 << np.arange(n))
-    q = D + c + _safe_mul(one_minus_p, G[position[rest], np.arange(n)])
-    first = int(np.argmin(q))
-    # Follow the argmin of the same recursion from the chosen first frontier.
-    order = [first]
-    remaining, last = full ^ (1 << first), first
-    while remaining:
-        members = np.flatnonzero((remaining >> np.arange(n)) & 1)
-        after = G[position[remaining ^ (1 << members)], members]
-        after = np.where(one_minus_p[members] == 0, 0.0, after)
-        step = F[last, members] + c[members] + one_minus_p[members] * after
-        last = int(members[int(np.argmin(step))])
-        order.append(last)
-        remaining ^= 1 << last
-    return SearchResult(first=first, order=tuple(order), cost=float(q[first]), q_values=q)
+    F = np.ascontiguousarray(F)
+    q, order = _first_and_order(D, F, P, c, _cost_to_go(F, P, c))
+    first = int(order[0])
+    return SearchResult(first=first, order=tuple(order.tolist()), cost=float(q[first]),
+                        q_values=q)  # fmt: skip
 
 
 def best_ordering(
