@@ -42,6 +42,9 @@ def test_compiled_forward_matches_torch_on_random_graphs(arch) -> None:
         got = compiled(prepare_graph(x, ei, ea))
         assert got.dtype == np.float32 and got.shape == want.shape
         np.testing.assert_allclose(got, want, rtol=1e-5, atol=2e-4)
+        # Some nodes' rows only (the last layer runs for them alone): the same bits.
+        some = np.sort(rng.choice(nodes, size=max(nodes // 3, 1), replace=False))
+        assert np.array_equal(compiled(prepare_graph(x, ei, ea), some), got[some])
 
 
 def test_compiled_forward_matches_torch_on_a_shipped_model(planner_graph) -> None:

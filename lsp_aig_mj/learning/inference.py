@@ -114,12 +114,15 @@ class CompiledGNN:
         self._context = (np.ascontiguousarray(ctx_w), np.ascontiguousarray(ctx_b))
         self._head = tuple(np.ascontiguousarray(a) for a in head)
 
-    def __call__(self, graph: GraphInput) -> np.ndarray:
-        """Per-node outputs ``(N, outputs)`` float32, as ``SubgoalGNN.forward`` gives them."""
+    def __call__(self, graph: GraphInput, nodes: np.ndarray | None = None) -> np.ndarray:
+        """Per-node outputs ``(N, outputs)`` float32, as ``SubgoalGNN.forward`` gives them;
+        with ``nodes``, only those nodes' rows (the last layer then runs for them alone:
+        the same values, bit for bit)."""
+        last = np.arange(len(graph.x)) if nodes is None else np.asarray(nodes, np.int64)
         out = _forward(
             graph.x, graph.source, graph.ptr, graph.edge_feature, *self._encoder, *self._convs,
             *self._norms, *self._context, *self._head, int(self.arch.heads),
-            bool(self.arch.context),
+            bool(self.arch.context), last,
         )  # fmt: skip
         if self.arch.kind == "lsp":
             # Costs are non-negative: softplus, as torch computes it (threshold 20).
@@ -156,18 +159,21 @@ def _leaky(x, slope):
 
 @njit(cache=True)
 def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, att, cbias,
-             norm_w, norm_b, ctx_w, ctx_b, h0w, h0b, h2w, h2b, heads, context):  # fmt: skip
-    """The whole forward pass; see the module docstring."""
+             norm_w, norm_b, ctx_w, ctx_b, h0w, h0b, h2w, h2b, heads, context, last):  # fmt: skip
+    """The whole forward pass (see the module docstring); the last layer only for the
+    nodes ``last``, whose rows it returns."""
     n = x.shape[0]
     h = _linear(_leaky(_linear(x, e0w, e0b), np.float32(0.1)), e2w, e2b)
     hidden = h.shape[1]
     channels = hidden // heads
     logits = np.empty(source.size, np.float32)
+    every = np.arange(n)
     for layer in range(wl.shape[0]):
+        targets = last if layer == wl.shape[0] - 1 else every
         xl = _linear(h, wl[layer], bl[layer])
         xr = _linear(h, wr[layer], br[layer])
         conv = np.zeros((n, hidden), np.float32)
-        for i in range(n):
+        for i in targets:
             for hh in range(heads):
                 q0 = hh * channels
                 best = -np.inf
@@ -199,10 +205,14 @@ def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, at
             mean /= np.float32(n)
             update = update + _linear(mean, ctx_w[layer], ctx_b[layer])
         y = h + update
-        for i in range(n):
+        for i in targets:
             mu = y[i].mean()
             var = ((y[i] - mu) ** 2).mean()
             h[i] = (y[i] - mu) / np.sqrt(var + np.float32(1e-5)) * norm_w[layer] + norm_b[layer]
+    # The head over every row (the other rows' values are stale, unread): a product's
+    # rounding may depend on its shape, so each row comes out as in the whole pass.
     if context:  # an MLP head
-        return _linear(_leaky(_linear(h, h0w, h0b), np.float32(0.1)), h2w, h2b)
-    return _linear(_linear(h, h0w, h0b), h2w, h2b)
+        out = _linear(_leaky(_linear(h, h0w, h0b), np.float32(0.1)), h2w, h2b)
+    else:
+        out = _linear(_linear(h, h0w, h0b), h2w, h2b)
+    return np.ascontiguousarray(out[last])

@@ -139,15 +139,18 @@ class LspGnnPlanner(Planner):
             # would the networks.
             _, out, vi = self._last_outputs
         else:
+            # Only the subgoal nodes' outputs are read: the networks' last layer runs there.
             inputs = prepare_graph(graph.x, graph.edge_index, graph.edge_attr)
-            out = self.model(inputs)
-            vi = None if self.voi_model is None else self.voi_model(inputs)[:, 0]
+            subgoals = graph.num_skeleton_nodes + np.arange(len(graph.frontier_ids))
+            out = self.model(inputs, subgoals)
+            vi = None if self.voi_model is None else self.voi_model(inputs, subgoals)[:, 0]
             self._last_outputs = (graph, out, vi)
         est = {}
         for f in frontiers:
             node = graph.subgoal_node.get(f.id)
             if node is None:
                 continue
+            node -= graph.num_skeleton_nodes  # its row of the outputs
             e = {
                 "P_S": float(1.0 / (1.0 + np.exp(-out[node, 0]))),
                 "R_S": float(out[node, 1]),
