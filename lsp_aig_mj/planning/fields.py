@@ -14,8 +14,8 @@ Resuming. That one solution also makes a field repairable: ``resume`` (a tag nam
 one kind of field) keeps the whole field of each tag and start set, and the next call
 over a changed traversable set repairs it (:func:`_repair`) instead of searching again.
 Between two replans a goal field changes at a few hundred of its ~40,000 cells, so
-the repair touches those and their neighbours only (past :data:`_REPAIR_CAP` queued
-cells it gives up and the field is searched afresh). The last field of each tag and
+the repair touches those and their neighbours only (past :data:`_REPAIR_CAP` cells
+it gives up and the field is searched afresh). The last field of each tag and
 start is kept here (:data:`_KEPT`), whichever caller made it: any old field of the same
 starts gives the same new costs.
 """
@@ -100,7 +100,8 @@ def _run(open_, tent, k, group, need, seen, found, cum):
 
 
 _REPAIR_CAP = 4096
-"""Most cells a repair queues at once; past it the field is searched afresh instead."""
+"""Most cells a repair queues at once, and pops in all: past it, a fresh search (one
+Dial sweep of the grid) costs less, and the field is searched afresh instead."""
 
 
 @njit(cache=True)
@@ -123,7 +124,7 @@ def _queue(tree, refs, where, count, cap, value, cell):
 def _repair(passable, old_pass, cum, starts, cap):
     """Turn ``cum``, the whole field over ``old_pass``, into the whole field over
     ``passable`` (padded; the same flat ``starts``), in place; False (``cum`` spoilt) when
-    more than ``cap`` cells would queue at once.
+    more than ``cap`` cells would queue at once or be popped in all.
 
     1. Cells no longer passable lose their cost. A cell whose cost no neighbour with a
        kept cost still gives (``cost + step == its cost``) loses its own: checked in
@@ -163,9 +164,13 @@ def _repair(passable, old_pass, cum, starts, cap):
                     count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
                     if count < 0:
                         return False
+    pops = 0
     while count > 0:
         cost, c = _pop(tree, refs, where, count, cap)
         count -= 1
+        pops += 1
+        if pops > cap:
+            return False
         given = False
         for m in range(8):
             if flat_cum[c + offs[m]] + _LEN[m] == cost:
@@ -196,6 +201,9 @@ def _repair(passable, old_pass, cum, starts, cap):
     while count > 0:
         value, p = _pop(tree, refs, where, count, cap)
         count -= 1
+        pops += 1
+        if pops > cap:
+            return False
         for m in range(8):
             nb = p + offs[m]
             if flat_pass[nb]:
