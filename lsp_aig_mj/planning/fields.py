@@ -124,7 +124,8 @@ def _queue(tree, refs, where, count, cap, value, cell):
 def _repair(passable, old_pass, cum, starts, cap):
     """Turn ``cum``, the whole field over ``old_pass``, into the whole field over
     ``passable`` (padded; the same flat ``starts``), in place; False (``cum`` spoilt) when
-    more than ``cap`` cells would queue at once or be popped in all.
+    more than ``cap`` cells would queue at once or be popped in all, or more than
+    ``cap / 8`` changed.
 
     1. Cells no longer passable lose their cost. A cell whose cost no neighbour with a
        kept cost still gives (``cost + step == its cost``) loses its own: checked in
@@ -152,6 +153,8 @@ def _repair(passable, old_pass, cum, starts, cap):
     for p in range(flat_pass.size):
         if flat_pass[p] == flat_old[p]:
             continue
+        if len(lost) + len(opened) > cap // 8:  # a change this large: search afresh
+            return False
         if flat_pass[p]:
             opened.append(p)
         elif flat_cum[p] < np.inf:
