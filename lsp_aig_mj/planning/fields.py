@@ -121,6 +121,21 @@ def _queue(tree, refs, where, count, cap, value, cell):
 
 
 @njit(cache=True)
+def _drop(c, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap):
+    """Take cell ``c``'s cost away and queue its passable, dearer neighbours (not starts)
+    for the check of :func:`_repair`; returns the new count (``-1``: the queue is full)."""
+    old = flat_cum[c]
+    flat_cum[c] = np.inf
+    for m in range(8):
+        nb = c + offs[m]
+        if flat_pass[nb] and not is_start[nb] and old < flat_cum[nb] < np.inf:
+            count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
+            if count < 0:
+                return -1
+    return count
+
+
+@njit(cache=True)
 def _repair(passable, old_pass, cum, starts, cap):
     """Turn ``cum``, the whole field over ``old_pass``, into the whole field over
     ``passable`` (padded; the same flat ``starts``), in place; False (``cum`` spoilt) when
@@ -141,9 +156,9 @@ def _repair(passable, old_pass, cum, starts, cap):
     cols = passable.shape[1]
     flat_pass, flat_old, flat_cum = passable.ravel(), old_pass.ravel(), cum.ravel()
     offs = _DR * cols + _DC
-    keep = np.zeros(flat_pass.size, np.uint8)  # 1: a start (never loses its 0)
+    is_start = np.zeros(flat_pass.size, np.uint8)  # a start never loses its 0
     for p in starts:
-        keep[p] = 1
+        is_start[p] = 1
     tree = np.full(2 * cap, np.inf)
     refs = np.empty(cap, np.int64)
     where = np.full(flat_pass.size, -1, np.int64)
@@ -159,14 +174,9 @@ def _repair(passable, old_pass, cum, starts, cap):
             opened.append(p)
         elif flat_cum[p] < np.inf:
             lost.append(p)
-            old = flat_cum[p]
-            flat_cum[p] = np.inf
-            for m in range(8):
-                nb = p + offs[m]
-                if flat_pass[nb] and not keep[nb] and old < flat_cum[nb] < np.inf:
-                    count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
-                    if count < 0:
-                        return False
+            count = _drop(p, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap)
+            if count < 0:
+                return False
     pops = 0
     while count > 0:
         cost, c = _pop(tree, refs, where, count, cap)
@@ -182,13 +192,9 @@ def _repair(passable, old_pass, cum, starts, cap):
         if given:
             continue
         lost.append(c)
-        flat_cum[c] = np.inf
-        for m in range(8):
-            nb = c + offs[m]
-            if flat_pass[nb] and not keep[nb] and cost < flat_cum[nb] < np.inf:
-                count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
-                if count < 0:
-                    return False
+        count = _drop(c, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap)
+        if count < 0:
+            return False
     for group in (lost, opened):
         for p in group:
             if not flat_pass[p]:
