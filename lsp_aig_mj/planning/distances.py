@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, in_bounds, inflate
-from lsp_aig_mj.planning.fields import field_cells
+from lsp_aig_mj.planning.fields import _run, field_cells
 from lsp_aig_mj.planning.frontiers import Frontier
 from lsp_aig_mj.planning.geodesic import _DC, _DR, _LEN, _padded_flat, bounding_box, in_grid
 
@@ -323,83 +323,41 @@ def frontier_pairwise_distances_cells(grid: PlanningGrid, frontiers: list[Fronti
 @njit(cache=True)
 def _pairwise(passable, cells, first):
     """:func:`frontier_pairwise_distances_cells` on the padded ``passable`` box; frontier
-    ``i``'s padded flat cells are ``cells[first[i]:first[i + 1]]``.
-
-    Each field is the bucket search of :mod:`~lsp_aig_mj.planning.fields` (its costs are
-    the one solution, whatever the order), stopped after the bucket that settles the
-    last end, on buffers the fields share: a field resets only the cells it touched.
-    """
+    ``i``'s padded flat cells are ``cells[first[i]:first[i + 1]]``: each field the bucket
+    search of :mod:`~lsp_aig_mj.planning.fields`, stopped by its ends."""
     n = first.shape[0] - 1
     cols = passable.shape[1]
     flat = passable.ravel()
     offs = _DR * cols + _DC
     out = np.zeros((n, n))
-    end = np.zeros(flat.size, np.uint8)
-    cost = np.full(flat.size, np.inf)  # queued or settled
-    done = np.zeros(flat.size, np.uint8)
-    touched = np.empty(flat.size, np.int32)
-    cap = 9 * flat.size + 16  # a bucket holds each cell's first entry and 8 improvements
-    buckets = np.empty(3 * cap, np.int32)
-    counts = np.zeros(3, np.int64)
+    group = np.zeros(flat.size, np.int32)
     for i in range(n - 1):
-        need = 0  # the ends: each known cell next to a later frontier, once
+        open_ = flat.copy()
+        tent = np.full(flat.size, np.inf)
+        cum = np.full(passable.shape, np.inf)
+        for c in cells[first[i] : first[i + 1]]:
+            open_[c] = 1
+            tent[c] = 0.0
+        # The ends: each known cell next to a later frontier, once (MCP's plain ends).
+        need = 0
         for c in cells[first[i + 1] :]:
             for m in range(8):
                 q = c + offs[m]
-                if flat[q] and not end[q]:
-                    end[q] = 1
+                if flat[q] and group[q] == 0:
                     need += 1
-        n_touched = 0
-        counts[:] = 0
-        for c in cells[first[i] : first[i + 1]]:
-            if cost[c] == np.inf:
-                touched[n_touched] = c
-                n_touched += 1
-            cost[c] = 0.0
-            buckets[counts[0]] = c
-            counts[0] += 1
-        k, found = 0, 0
-        while counts[0] + counts[1] + counts[2] > 0 and (k == 0 or found < need):
-            b = k % 3
-            j = 0
-            while j < counts[b]:
-                p = buckets[b * cap + j]
-                j += 1
-                if done[p]:
-                    continue
-                done[p] = 1
-                found += end[p]
-                value = cost[p]
-                for m in range(8):
-                    nb = p + offs[m]
-                    if not flat[nb] or done[nb]:
-                        continue
-                    new = value + _LEN[m]
-                    if new < cost[nb]:
-                        if cost[nb] == np.inf:
-                            touched[n_touched] = nb
-                            n_touched += 1
-                        cost[nb] = new
-                        w = np.int64(new) % 3
-                        buckets[w * cap + counts[w]] = nb
-                        counts[w] += 1
-            counts[b] = 0
-            k += 1
-        for j in range(i + 1, n):  # settled costs only, as a stopped field has them
-            best = np.inf
-            for c in cells[first[j] : first[j + 1]]:
-                if done[c]:
-                    best = min(best, cost[c])
-                for m in range(8):
-                    q = c + offs[m]
-                    if done[q]:
-                        best = min(best, cost[q] + _LEN[m])
-            out[i, j] = best
-            out[j, i] = best
-        for t in range(n_touched):
-            cost[touched[t]] = np.inf
-            done[touched[t]] = 0
+                    group[q] = need
+        seen = np.zeros(need + 1, np.uint8)
+        _run(open_, tent, 0, group, need, seen, 0, cum)
         for c in cells[first[i + 1] :]:
             for m in range(8):
-                end[c + offs[m]] = 0
+                group[c + offs[m]] = 0
+        flat_cum = cum.ravel()
+        for j in range(i + 1, n):
+            best = np.inf
+            for c in cells[first[j] : first[j + 1]]:
+                best = min(best, flat_cum[c])
+                for m in range(8):
+                    best = min(best, flat_cum[c + offs[m]] + _LEN[m])
+            out[i, j] = best
+            out[j, i] = best
     return out
