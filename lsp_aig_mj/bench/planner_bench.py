@@ -17,6 +17,11 @@ timed call), so the parts add up to ``replan_ms_mean``.
 graphs the learned planners built in these trials, in torch-geometric and compiled
 (:mod:`lsp_aig_mj.learning.inference`, what the planners run), and the largest
 difference of their outputs.
+
+Imports and compiled kernels are loaded before the first trial's clock starts
+(``warmup_s`` says how long that took), as every eval or datagen worker does once:
+otherwise the first trial of a learned planner pays for importing torch and
+torch-geometric (seconds) and every trial's ``rtf`` depends on the planners' order.
 """
 
 from __future__ import annotations
@@ -59,6 +64,18 @@ def parts_summary(times: PartTimes) -> dict[str, float]:
     return out
 
 
+def warm_up() -> float:
+    """Import the networks' modules and load every compiled kernel; seconds it took."""
+    t0 = time.perf_counter()
+    import lsp_aig_mj.learning.models  # noqa: F401  (torch, torch-geometric)
+    from lsp_aig_mj.learning.inference import load_kernel
+    from lsp_aig_mj.planning.fields import load_kernels
+
+    load_kernels()
+    load_kernel()
+    return time.perf_counter() - t0
+
+
 def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> dict:
     scenario = scenario.model_copy(
         update={
@@ -66,7 +83,8 @@ def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> 
             "render": scenario.render.model_copy(update={"enabled": False}),
         }
     )
-    figures: dict = {"env": scenario.environment.name, "seeds": seeds}
+    figures: dict = {"env": scenario.environment.name, "seeds": seeds,
+                     "warmup_s": round(warm_up(), 3)}  # fmt: skip
     graphs: list = []
     with tempfile.TemporaryDirectory() as tmp:
         for planner in planners:

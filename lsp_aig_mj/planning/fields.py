@@ -299,11 +299,12 @@ def _keep(key: tuple, value: tuple) -> None:
 
 def load_kernels() -> None:
     """Load (or compile) every compiled kernel of the planners once, on tiny grids: the
-    fields (repairs included), the searches, and a graph's skeleton, attachments and
-    classes."""
+    fields (repairs included), the searches and path shortcutting, a graph's skeleton,
+    attachments and classes, and the LSP search over frontier orderings."""
     from lsp_aig_mj.grid import FREE, OCCUPIED, UNKNOWN
     from lsp_aig_mj.learning.graph import build_graph
     from lsp_aig_mj.mapping.partial_map import PartialMap
+    from lsp_aig_mj.planning.base import simplify_path_cells
     from lsp_aig_mj.planning.distances import (
         component_of,
         frontier_pairwise_distances_cells,
@@ -311,6 +312,7 @@ def load_kernels() -> None:
     )
     from lsp_aig_mj.planning.frontiers import FrontierTracker, detect_frontiers
     from lsp_aig_mj.planning.geodesic import Search
+    from lsp_aig_mj.planning.lsp_search import best_ordering, random_instance
 
     trav = np.ones((4, 4), dtype=bool)
     field_cells(trav, [(0, 0)], [(3, 3)])
@@ -319,6 +321,7 @@ def load_kernels() -> None:
     field_cells(trav, [(0, 0)], resume="load_kernels")
     search = Search(trav, [(0, 0)], [(3, 3)])
     search.traceback((3, 3)), search.source((3, 3))
+    simplify_path_cells(search.traceback((3, 3)), trav)
     component_of(trav, (0, 0))
     pm = PartialMap((9, 12), 0.4)
     pm.occupancy[:] = UNKNOWN
@@ -327,3 +330,4 @@ def load_kernels() -> None:
     frontiers = FrontierTracker(2.0, 0.4).update(detect_frontiers(pm.occupancy, 0.4, 0.4))
     frontier_pairwise_distances_cells(make_planning_grid(pm.occupancy, 0.4, 0.0), frontiers)
     build_graph(pm, frontiers, np.array([4.0, 1.8]), inflation_m=0.0)
+    best_ordering(*random_instance(3, np.random.default_rng(0)))
