@@ -368,3 +368,60 @@ def test_inflated_goal_distances_are_geodesic_and_off_map_goal_falls_back():
     for node in range(g.goal_node):
         expected = np.linalg.norm(g.node_xy_m[node] - (-5.0, -5.0))
         assert edges[(node, g.goal_node)] == pytest.approx(expected, rel=1e-6)
+
+
+def _attach_by_mcp(free, vert_rc, sub_rc):
+    """The attachment as scikit-image would give it: one MCP from every vertex over the
+    free cells, stopped at the subgoals' free neighbours; per subgoal the least
+    ``cost + step`` over itself and its neighbours (the first on a tie) and the vertex its
+    traceback starts at; no such cell: the Euclidean-nearest vertex."""
+    from skimage.graph import MCP_Geometric
+
+    offsets = [(0, 0)] + [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
+    rows, cols = free.shape
+    ends = sorted({(r + dr, c + dc) for r, c in sub_rc.tolist() for dr, dc in offsets[1:]
+                   if 0 <= r + dr < rows and 0 <= c + dc < cols
+                   and free[r + dr, c + dc]})  # fmt: skip
+    costs = np.where(free, 1.0, np.inf)
+    costs[vert_rc[:, 0], vert_rc[:, 1]] = 1.0
+    mcp = MCP_Geometric(costs)
+    cum = np.full(free.shape, np.inf)
+    if ends:
+        cum, _ = mcp.find_costs([tuple(v) for v in vert_rc.tolist()], ends)
+    vertex_of = {tuple(v): i for i, v in enumerate(vert_rc.tolist())}
+    out = []
+    for r, c in sub_rc.tolist():
+        best, at = np.inf, None
+        for dr, dc in offsets:
+            rr, cc = r + dr, c + dc
+            if 0 <= rr < rows and 0 <= cc < cols:
+                d = cum[rr, cc] + (math.sqrt(2.0) if dr and dc else float(abs(dr) + abs(dc)))
+                if d < best:
+                    best, at = d, (rr, cc)
+        if at is None:
+            d = np.hypot(vert_rc[:, 0] - r, vert_rc[:, 1] - c)
+            out.append((int(np.argmin(d)), float(d.min())))
+        else:
+            out.append((vertex_of[tuple(mcp.traceback(at)[0])], float(best)))
+    return out
+
+
+def test_subgoals_attach_as_scikit_image_mcp_gives_it():
+    """The compiled attachment finds scikit-image's costs and traceback sources (ties
+    included: a grid of open rooms has many), and falls back to the straight line where
+    the search does not reach."""
+    from lsp_aig_mj.learning.graph_edges import attach_subgoals
+
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        free = rng.random((30, 40)) > 0.25
+        cells = np.argwhere(free)
+        vert_rc = cells[rng.choice(len(cells), size=int(rng.integers(1, 8)), replace=False)]
+        sub_rc = np.argwhere(np.ones(free.shape))[rng.choice(free.size, size=6, replace=False)]
+        if trial % 10 == 0:  # no subgoal with a free neighbour: every one falls back
+            free = np.zeros_like(free)
+            free[vert_rc[:, 0], vert_rc[:, 1]] = True
+            near = np.abs(np.argwhere(~free)[:, None] - vert_rc[None]).max(axis=2).min(axis=1)
+            far = np.argwhere(~free)[near >= 2]
+            sub_rc = far[rng.choice(len(far), size=6, replace=False)]
+        assert attach_subgoals(free, vert_rc, sub_rc) == _attach_by_mcp(free, vert_rc, sub_rc)

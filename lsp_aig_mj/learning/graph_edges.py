@@ -20,7 +20,7 @@ from lsp_aig_mj.planning.distances import (
     make_planning_grid,
 )
 from lsp_aig_mj.planning.fields import field_cells
-from lsp_aig_mj.planning.geodesic import Search, bounding_box, in_grid
+from lsp_aig_mj.planning.geodesic import NOT_REACHED, _dijkstra, _source
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
 _NEIGHBOURHOOD = np.array([(0, 0), *_OFFSETS], dtype=np.int64)
@@ -67,28 +67,13 @@ def attach_subgoals(
     (the first in :data:`_NEIGHBOURHOOD` order on a tie), its vertex the start of that
     cell's MCP traceback; with no such cell, the Euclidean-nearest vertex.
     """
-    near = (sub_rc[:, None, :] + _NEIGHBOURHOOD[1:][None]).reshape(-1, 2)
-    near = near[in_grid(near, free.shape)]
-    near = near[free[near[:, 0], near[:, 1]]]
-    cum = np.full(free.shape, np.inf)
-    search = None
-    if len(near):
-        # MCP_Geometric(where(free | vertex, 1, inf)).find_costs(vertices, ends): same
-        # costs and the same sources by traceback, over the free cells' box.
-        ends = np.unique(np.ravel_multi_index(near.T, free.shape))  # sorted (row, column)
-        ends = np.stack(np.unravel_index(ends, free.shape), axis=1)
-        (r0, r1), (c0, c1) = bounding_box(free, vert_rc)
-        corner = np.array([r0, c0])
-        search = Search(free[r0:r1, c0:c1], vert_rc - corner, ends - corner)
-        cum[r0:r1, c0:c1] = search.costs
-    vertex_of = np.full(free.shape, -1, np.int64)
-    vertex_of[vert_rc[:, 0], vert_rc[:, 1]] = np.arange(len(vert_rc))
-    best, best_rc = _least_neighbour(cum, np.ascontiguousarray(sub_rc, np.int64))
+    vertex, dist = _attach(np.ascontiguousarray(free, np.bool_),
+                           np.ascontiguousarray(vert_rc, np.int64),
+                           np.ascontiguousarray(sub_rc, np.int64))  # fmt: skip
     out = []
     for k, (r, c) in enumerate(sub_rc.tolist()):
-        if search is not None and np.isfinite(best[k]):
-            sr, sc = search.source(best_rc[k] - corner)
-            out.append((int(vertex_of[sr + r0, sc + c0]), float(best[k])))
+        if vertex[k] >= 0:
+            out.append((int(vertex[k]), float(dist[k])))
         else:
             d = np.hypot(vert_rc[:, 0] - r, vert_rc[:, 1] - c)
             i = int(np.argmin(d))
@@ -97,22 +82,70 @@ def attach_subgoals(
 
 
 @njit(cache=True)
-def _least_neighbour(cum, cells):
-    """Per cell the least ``cum[n] + step`` over the cell itself (step 0) and its
-    8 neighbours, in :data:`_NEIGHBOURHOOD` order (the first on a tie), and that ``n``."""
-    rows, cols = cum.shape
-    best = np.full(cells.shape[0], np.inf)
-    best_rc = np.zeros((cells.shape[0], 2), np.int64)
-    for i in range(cells.shape[0]):
+def _attach(free, vert_rc, sub_rc):
+    """:func:`attach_subgoals`'s search, per subgoal its vertex (``-1``: not reached) and
+    distance. The search is ``geodesic.Search(free[box], vertices, ends)`` over the box of
+    the free cells and vertices (``MCP_Geometric(where(free | vertex, 1, inf))
+    .find_costs(vertices, ends)``: the same costs and the same sources by traceback),
+    the ends the free neighbours of the subgoals in raster order."""
+    rows, cols = free.shape
+    n_sub = sub_rc.shape[0]
+    vertex = np.full(n_sub, -1, np.int64)
+    dist = np.full(n_sub, np.inf)
+    is_end = np.zeros(rows * cols, np.uint8)
+    ends = 0
+    for i in range(n_sub):
+        for m in range(1, 9):
+            rr, cc = sub_rc[i, 0] + _NB_R[m], sub_rc[i, 1] + _NB_C[m]
+            if 0 <= rr < rows and 0 <= cc < cols and free[rr, cc] and not is_end[rr * cols + cc]:
+                is_end[rr * cols + cc] = 1
+                ends += 1
+    if ends == 0:
+        return vertex, dist
+    r0, r1, c0, c1 = rows, -1, cols, -1
+    for r in range(rows):
+        for c in range(cols):
+            if free[r, c]:
+                r0, r1, c0, c1 = min(r0, r), max(r1, r), min(c0, c), max(c1, c)
+    for v in range(vert_rc.shape[0]):
+        r0, r1 = min(r0, vert_rc[v, 0]), max(r1, vert_rc[v, 0])
+        c0, c1 = min(c0, vert_rc[v, 1]), max(c1, vert_rc[v, 1])
+    pcols = c1 - c0 + 3  # the box, padded by a blocked border
+    passable = np.zeros((r1 - r0 + 3, pcols), np.uint8)
+    group = np.zeros(passable.size, np.int32)
+    k = 0
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            passable[r - r0 + 1, c - c0 + 1] = free[r, c]
+            if is_end[r * cols + c]:
+                k += 1
+                group[(r - r0 + 1) * pcols + (c - c0 + 1)] = k
+    starts = (vert_rc[:, 0] - r0 + 1) * pcols + (vert_rc[:, 1] - c0 + 1)
+    vertex_of = np.full(passable.size, -1, np.int64)
+    flat_pass = passable.ravel()
+    for v in range(starts.shape[0]):
+        flat_pass[starts[v]] = 1
+        vertex_of[starts[v]] = v
+    cap = 1024
+    while True:
+        cum = np.full(passable.shape, np.inf)
+        trace = np.full(passable.shape, NOT_REACHED, np.int8)
+        if _dijkstra(passable, starts, group, True, ends, True, cum, trace, cap):
+            break
+        cap *= 8
+    for i in range(n_sub):
+        at = -1
         for m in range(9):
-            rr, cc = cells[i, 0] + _NB_R[m], cells[i, 1] + _NB_C[m]
-            if 0 <= rr < rows and 0 <= cc < cols:
+            rr, cc = sub_rc[i, 0] + _NB_R[m], sub_rc[i, 1] + _NB_C[m]
+            if r0 <= rr <= r1 and c0 <= cc <= c1:
                 step = 0.0 if m == 0 else (_SQRT2 if _NB_R[m] != 0 and _NB_C[m] != 0 else 1.0)
-                d = cum[rr, cc] + step
-                if d < best[i]:
-                    best[i] = d
-                    best_rc[i, 0], best_rc[i, 1] = rr, cc
-    return best, best_rc
+                p = (rr - r0 + 1) * pcols + (cc - c0 + 1)
+                d = cum.ravel()[p] + step
+                if d < dist[i]:
+                    dist[i], at = d, p
+        if at >= 0:
+            vertex[i] = vertex_of[_source(trace, at, pcols)]
+    return vertex, dist
 
 
 def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) -> np.ndarray:
