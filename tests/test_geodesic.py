@@ -10,7 +10,8 @@ from skimage.graph import MCP_Geometric
 from skimage.morphology import skeletonize
 
 from lsp_aig_mj.grid import distance_field_cells
-from lsp_aig_mj.learning.skeleton import thin
+from lsp_aig_mj.learning import thinning
+from lsp_aig_mj.learning.thinning import thin
 from lsp_aig_mj.planning import fields
 from lsp_aig_mj.planning.distances import component_of
 from lsp_aig_mj.planning.fields import field_cells
@@ -105,6 +106,44 @@ def test_thin_is_skeletonize():
             r, c = (int(v) for v in rng.integers(0, 30, size=2))
             img[r : r + 25, c : c + 25] = True
         assert np.array_equal(thin(img), skeletonize(img))
+
+
+@pytest.mark.parametrize("budget", [6, 10**6, 0])
+def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
+    """Maps changed as scans change them (walls appear, blocks open, frontiers close and
+    reopen), thinned in turn, with maps of another kind in between: each skeleton is
+    scikit-image's, pixel for pixel, whether the replay runs to its end (budget 10**6),
+    gives up at once (0) or where a fresh run is cheaper (the default)."""
+    monkeypatch.setattr(thinning, "LOOK_BUDGET", budget)
+    monkeypatch.setattr(thinning, "_RUNS", [])
+    replays = []
+    replay = thinning._replay
+
+    def counted(*args):
+        replays.append(replay(*args))
+        return replays[-1]
+
+    monkeypatch.setattr(thinning, "_replay", counted)
+    rng = np.random.default_rng(5)
+    space = np.ones((70, 90), bool)
+    space[rng.random(space.shape) < 0.01] = False
+    other = np.ones((70, 90), bool)
+    other[20:50, 10:80] = False
+    for step in range(50):
+        r, c = (int(v) for v in rng.integers(0, 60, size=2))
+        space[r : r + rng.integers(1, 10), c] = False  # a wall seen
+        if step % 5 == 0:
+            space[r : r + 8, c : c + 8] = rng.random((8, 8)) < 0.7  # a block revealed
+        image = other if step % 9 == 8 else space  # a V_I label's revealed map
+        assert np.array_equal(thin(image), skeletonize(image))
+    done = [n for n in replays if n >= 0]  # the replays that ran to the end
+    assert len(replays) >= 40
+    if budget == 10**6:
+        assert len(done) == len(replays)
+    elif budget == 0:  # only an input equal to a kept one replays with no look
+        assert len(done) < len(replays) / 2
+    else:
+        assert len(done) > len(replays) / 2
 
 
 @pytest.mark.parametrize("cap", [4096, 8])

@@ -9,8 +9,8 @@ subgoal and goal nodes and the features). In order:
    skeleton of free + unknown space crosses a frontier anywhere, or runs along
    it; with the frontier closed but for a two-cell gap every skeleton branch
    into the unknown leaves through the subgoal).
-2. *Skeleton*: ``skimage.morphology.skeletonize`` of that space, kept only on
-   observed free cells.
+2. *Skeleton*: ``skimage.morphology.skeletonize`` of that space
+   (:mod:`~lsp_aig_mj.learning.thinning`), kept only on observed free cells.
 3. *Skeleton vertices*: endpoints (one skeleton neighbour), junctions (three or
    more; adjacent junction pixels merge into one vertex at the pixel nearest
    their centroid), isolated pixels, one pixel of each closed loop without
@@ -31,6 +31,7 @@ import numpy as np
 from numba import njit
 
 from lsp_aig_mj.grid import FREE, OCCUPIED
+from lsp_aig_mj.learning.thinning import thin
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.frontiers import Frontier
 
@@ -77,95 +78,6 @@ def _close_frontiers(space, open_, cells, first, subgoals):
             if at < 0:  # every cell is the subgoal: argmin's first
                 at = first[i]
             space[cells[at, 0], cells[at, 1]] = open_[cells[at, 0], cells[at, 1]]
-
-
-# Zhang-Suen's removal classes by 8-neighbourhood code (scikit-image's
-# ``_fast_skeletonize`` table: 1 removed in the first pass, 2 in the second, 3 in both).
-_ZHANG_LUT = np.array([
-    0, 0, 0, 1, 0, 0, 1, 3, 0, 0, 3, 1, 1, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 2, 0, 3, 0,
-    3, 3, 0, 0, 0, 0, 0, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0,
-    3, 0, 2, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0, 2, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0,
-    3, 0, 0, 0, 3, 0, 2, 0, 0, 0, 3, 1, 0, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 1, 3, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 3, 1, 3, 0, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0,
-    0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 3, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0,
-    3, 3, 0, 1, 0, 0, 0, 0, 2, 2, 0, 0, 2, 0, 0, 0,
-], dtype=np.uint8)  # fmt: skip
-
-
-def thin(space: np.ndarray) -> np.ndarray:
-    """``skimage.morphology.skeletonize(space)`` (Zhang-Suen thinning), pixel for pixel.
-
-    The same passes on the same table, but each pass looks only at the pixels whose
-    neighbourhood changed since that pass last looked at them (a pixel's fate in a
-    pass depends on its 8 neighbours alone), not at the whole image.
-    """
-    img = np.zeros((space.shape[0] + 2, space.shape[1] + 2), np.uint8)
-    img[1:-1, 1:-1] = space
-    _zhang_suen(img, _ZHANG_LUT)
-    return img[1:-1, 1:-1].astype(bool)
-
-
-@njit(cache=True)
-def _zhang_suen(img, lut):
-    """Thin ``img`` (uint8, zero border) in place: the passes of skimage's loop.
-
-    Each pixel's 8-neighbourhood code is kept up to date as pixels go (bit ``j``:
-    neighbour ``offs[j]`` is set), so a pass reads one code per pixel it looks at.
-    """
-    cols = img.shape[1]
-    flat = img.ravel()
-    offs = np.array([-cols - 1, -cols, -cols + 1, 1, cols + 1, cols, cols - 1, -1])
-    code = np.zeros(flat.size, np.uint8)
-    todo = np.empty((2, flat.size), np.int32)  # per pass, the pixels to look at
-    count = np.zeros(2, np.int64)
-    dirty = np.zeros((2, flat.size), np.uint8)
-    for p in range(flat.size):
-        if flat[p]:
-            c = 0
-            for j in range(8):
-                c |= flat[p + offs[j]] << j
-            code[p] = c
-            if c == 255:  # an interior pixel stays until a neighbour goes
-                continue
-            for k in range(2):
-                todo[k, count[k]] = p
-                count[k] += 1
-                dirty[k, p] = 1
-    removed = np.empty(flat.size, np.int32)
-    batch = np.empty(flat.size, np.int32)
-    while True:
-        any_removed = False
-        for k in range(2):
-            size = count[k]
-            batch[:size] = todo[k, :size]
-            count[k] = 0
-            n = 0
-            for i in range(size):
-                p = batch[i]
-                dirty[k, p] = 0
-                if not flat[p]:
-                    continue
-                v = lut[code[p]]
-                if v == 3 or (v == 1 and k == 0) or (v == 2 and k == 1):
-                    removed[n] = p
-                    n += 1
-            for i in range(n):
-                flat[removed[i]] = 0
-            for i in range(n):
-                for j in range(8):
-                    q = removed[i] + offs[j]
-                    code[q] &= ~np.uint8(1 << ((j + 4) % 8))  # q's neighbour opposite j
-                    if flat[q]:
-                        for kk in range(2):
-                            if not dirty[kk, q]:
-                                dirty[kk, q] = 1
-                                todo[kk, count[kk]] = q
-                                count[kk] += 1
-            any_removed |= n > 0
-        if not any_removed:
-            return
 
 
 def skeleton_graph(

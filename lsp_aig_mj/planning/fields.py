@@ -330,4 +330,6 @@ def load_kernels() -> None:
     frontiers = FrontierTracker(2.0, 0.4).update(detect_frontiers(pm.occupancy, 0.4, 0.4))
     frontier_pairwise_distances_cells(make_planning_grid(pm.occupancy, 0.4, 0.0), frontiers)
     build_graph(pm, frontiers, np.array([4.0, 1.8]), inflation_m=0.0)
+    pm.occupancy[4, 5] = OCCUPIED  # the next graph's thinning replays from that one
+    build_graph(pm, frontiers, np.array([4.0, 1.8]), inflation_m=0.0)
     best_ordering(*random_instance(3, np.random.default_rng(0)))
