@@ -167,6 +167,7 @@ def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, at
     hidden = h.shape[1]
     channels = hidden // heads
     logits = np.empty(source.size, np.float32)
+    row = np.empty(hidden, np.float32)
     every = np.arange(n)
     for layer in range(wl.shape[0]):
         targets = last if layer == wl.shape[0] - 1 else every
@@ -197,18 +198,33 @@ def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, at
                     j = source[k]
                     for q in range(q0, q0 + channels):
                         conv[i, q] += xl[j, q] * a
-        update = _leaky(conv + cbias[layer], np.float32(0.1))
+        ctx = np.zeros(hidden, np.float32)
         if context:
             mean = np.zeros((1, hidden), np.float32)
             for i in range(n):
                 mean[0] += h[i]
             mean /= np.float32(n)
-            update = update + _linear(mean, ctx_w[layer], ctx_b[layer])
-        y = h + update
+            ctx = _linear(mean, ctx_w[layer], ctx_b[layer])[0]
         for i in targets:
-            mu = y[i].mean()
-            var = ((y[i] - mu) ** 2).mean()
-            h[i] = (y[i] - mu) / np.sqrt(var + np.float32(1e-5)) * norm_w[layer] + norm_b[layer]
+            # y = h + (leaky_relu(conv + bias) [+ context]), then LayerNorm, row by row in
+            # the whole-array operations' order (numpy's mean: one float32 sum in order).
+            for q in range(hidden):
+                u = conv[i, q] + cbias[layer, q]
+                if u < 0:
+                    u = u * np.float32(0.1)
+                if context:
+                    u = u + ctx[q]
+                row[q] = h[i, q] + u
+            total = np.float32(0.0)
+            for q in range(hidden):
+                total += row[q]
+            mu = total / np.float32(hidden)
+            total = np.float32(0.0)
+            for q in range(hidden):
+                total += (row[q] - mu) * (row[q] - mu)
+            scale = np.sqrt(total / np.float32(hidden) + np.float32(1e-5))
+            for q in range(hidden):
+                h[i, q] = (row[q] - mu) / scale * norm_w[layer, q] + norm_b[layer, q]
     # The head over every row (the other rows' values are stale, unread): a product's
     # rounding may depend on its shape, so each row comes out as in the whole pass.
     if context:  # an MLP head
