@@ -146,17 +146,25 @@ def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
         assert len(done) > len(replays) / 2
 
 
-@pytest.mark.parametrize("cap", [4096, 8])
+@pytest.mark.parametrize("cap", [16384, 256, 64])
 def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
     """A field resumed from the last one of the same tag and start (cells blocked and
     unblocked, beside the start or in blocks, with ends asked for or not) is the whole
-    fresh field, cell for cell: repaired, or searched afresh when the repair's queue
-    (``cap``) overflows."""
+    fresh field, cell for cell: repaired, or searched afresh when the repair would pop
+    more than ``cap`` cells (or more than ``cap / 32`` changed)."""
     monkeypatch.setattr(fields, "_REPAIR_CAP", cap)
+    outcomes = []
+    repair = fields._repair
+
+    def recorded(*args):
+        outcomes.append(repair(*args))
+        return outcomes[-1]
+
+    monkeypatch.setattr(fields, "_repair", recorded)
     rng = np.random.default_rng(4)
     trav = rng.random((45, 50)) < 0.8
     start = [(22, 25)]
-    for step in range(60):
+    for step in range(120):
         flip = rng.random(trav.shape) < rng.choice([0.0, 0.002, 0.02])
         if step % 7 == 0:  # a change beside the start
             flip[21:24, 24:27] = rng.random((3, 3)) < 0.5
@@ -171,6 +179,7 @@ def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
             groups = np.array([1, 2, 2]) if step % 2 else None
         got = field_cells(trav, start, ends, groups, resume=f"test {cap}")
         assert np.array_equal(got, distance_field_cells(trav, np.array(start)))
+    assert any(outcomes) and (cap == 16384 or not all(outcomes))
 
 
 def _shortcut_reference(path_rc: np.ndarray, traversable: np.ndarray) -> np.ndarray:

@@ -14,8 +14,9 @@ Resuming. That one solution also makes a field repairable: ``resume`` (a tag nam
 one kind of field) keeps the whole field of each tag and start set, and the next call
 over a changed traversable set repairs it (:func:`_repair`) instead of searching again.
 Between two replans a goal field changes at a few hundred of its ~40,000 cells, so
-the repair touches those and their neighbours only (past :data:`_REPAIR_CAP` cells
-it gives up and the field is searched afresh). The last field of each tag and
+the repair touches those and their neighbours only, by buckets of width 1 as a fresh
+search does (past :data:`_REPAIR_CAP` cells it gives up and the field is searched
+afresh). The last field of each tag and
 start is kept here (:data:`_KEPT`), whichever caller made it: any old field of the same
 starts gives the same new costs.
 """
@@ -29,11 +30,8 @@ from lsp_aig_mj.planning.geodesic import (
     _DC,
     _DR,
     _LEN,
-    _append,
     _end_groups,
     _padded_flat,
-    _pop,
-    _sift,
     bounding_box,
     in_grid,
 )
@@ -99,56 +97,56 @@ def _run(open_, tent, k, group, need, seen, found, cum):
     return np.inf
 
 
-_REPAIR_CAP = 4096
-"""Most cells a repair queues at once, and pops in all: past it, a fresh search (one
-Dial sweep of the grid) costs less, and the field is searched afresh instead."""
+_REPAIR_CAP = 32768
+"""Most cells a repair pops in all (and ``8 x`` that it queues), and ``32 x`` the most
+cells that may change: past it, a fresh search (one Dial sweep of the grid) is cheaper,
+and the field is searched afresh. (On recorded Parallel-Hallway replans 1 repair in
+~1600 gives up; 16384: 72, 4096: ~300.)"""
 
 
 @njit(cache=True)
-def _queue(tree, refs, where, count, cap, value, cell):
-    """Queue ``cell`` at ``value``, or lower its queued value; returns the new count, or
-    ``-1`` when the queue is full."""
-    at = where[cell]
-    if at >= 0:
-        if tree[cap + at] > value:
-            tree[cap + at] = value
-            _sift(tree, cap + at)
-        return count
-    if count == cap:
+def _push(head, nxt, cell, used, b, p):
+    """Put cell ``p`` in bucket ``b`` (a list through ``head``/``nxt``); returns the number
+    of entries used, ``-1`` when they are all used."""
+    if used == cell.size:
         return -1
-    _append(tree, refs, where, count, cap, value, cell)
-    return count + 1
+    cell[used] = p
+    nxt[used] = head[b]
+    head[b] = used
+    return used + 1
 
 
 @njit(cache=True)
-def _drop(c, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap):
-    """Take cell ``c``'s cost away and queue its passable, dearer neighbours (not starts)
-    for the check of :func:`_repair`; returns the new count (``-1``: the queue is full)."""
+def _drop(c, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used, top):
+    """Take cell ``c``'s cost away and queue its passable, dearer neighbours (not starts,
+    once each) for the check of :func:`_repair`, in the bucket of their cost; returns the
+    entries used (``-1``: out of entries)."""
     old = flat_cum[c]
     flat_cum[c] = np.inf
     for m in range(8):
         nb = c + offs[m]
-        if flat_pass[nb] and not is_start[nb] and old < flat_cum[nb] < np.inf:
-            count = _queue(tree, refs, where, count, cap, flat_cum[nb], nb)
-            if count < 0:
+        if flat_pass[nb] and not is_start[nb] and not queued[nb] and old < flat_cum[nb] <= top:
+            queued[nb] = 1
+            used = _push(head, nxt, cell, used, np.int64(flat_cum[nb]), nb)
+            if used < 0:
                 return -1
-    return count
+    return used
 
 
 @njit(cache=True)
 def _repair(passable, old_pass, cum, starts, cap):
     """Turn ``cum``, the whole field over ``old_pass``, into the whole field over
     ``passable`` (padded; the same flat ``starts``), in place; False (``cum`` spoilt) when
-    more than ``cap`` cells would queue at once or be popped in all, or more than
-    ``cap / 8`` changed.
+    more than ``cap`` cells would be popped in all, or more than ``cap / 32`` changed.
 
     1. Cells no longer passable lose their cost. A cell whose cost no neighbour with a
-       kept cost still gives (``cost + step == its cost``) loses its own: checked in
-       increasing order of the old costs, so a cell's possible givers (all cheaper) are
-       settled first; each lost cost puts the dearer neighbours up for the check.
+       kept cost still gives (``cost + step == its cost``) loses its own: checked bucket
+       by bucket of the old costs (width 1), so a cell's possible givers (at least 1
+       cheaper: a lower bucket) are settled first; each lost cost puts the dearer
+       neighbours up for the check.
     2. Every cell that lost its cost or became passable takes the least ``cost + step``
-       of its neighbours; a Dijkstra from those lowers what it can (a new opening may
-       shorten kept costs too).
+       of its neighbours; Dial's buckets from those lower what they can (a new opening
+       may shorten kept costs too), a whole bucket at a time as in :func:`_run`.
 
     The result solves the field's equations, and they have one solution (module
     docstring): a fresh search gives the same costs, bit for bit.
@@ -159,42 +157,56 @@ def _repair(passable, old_pass, cum, starts, cap):
     is_start = np.zeros(flat_pass.size, np.uint8)  # a start never loses its 0
     for p in starts:
         is_start[p] = 1
-    tree = np.full(2 * cap, np.inf)
-    refs = np.empty(cap, np.int64)
-    where = np.full(flat_pass.size, -1, np.int64)
-    count = 0
+    changed = []
+    top = 0.0  # the dearest finite cost
+    for p in range(flat_pass.size):
+        if flat_cum[p] < np.inf and flat_cum[p] > top:
+            top = flat_cum[p]
+        if flat_pass[p] != flat_old[p]:
+            changed.append(p)
+            if len(changed) > cap // 32:  # a change this large: search afresh
+                return False
+    buckets = 2 * np.int64(top) + 16  # new costs past twice the old ones: search afresh
+    head = np.full(buckets, -1, np.int64)
+    nxt = np.empty(8 * cap + 64, np.int64)
+    cell = np.empty(8 * cap + 64, np.int64)
+    queued = np.zeros(flat_pass.size, np.uint8)
+    used = 0
     lost = []
     opened = []
-    for p in range(flat_pass.size):
-        if flat_pass[p] == flat_old[p]:
-            continue
-        if len(lost) + len(opened) > cap // 8:  # a change this large: search afresh
-            return False
+    for p in changed:
         if flat_pass[p]:
             opened.append(p)
         elif flat_cum[p] < np.inf:
             lost.append(p)
-            count = _drop(p, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap)
-            if count < 0:
+            used = _drop(p, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
+                         top)  # fmt: skip
+            if used < 0:
                 return False
     pops = 0
-    while count > 0:
-        cost, c = _pop(tree, refs, where, count, cap)
-        count -= 1
-        pops += 1
-        if pops > cap:
-            return False
-        given = False
-        for m in range(8):
-            if flat_cum[c + offs[m]] + _LEN[m] == cost:
-                given = True
-                break
-        if given:
-            continue
-        lost.append(c)
-        count = _drop(c, flat_pass, flat_cum, is_start, offs, tree, refs, where, count, cap)
-        if count < 0:
-            return False
+    for b in range(np.int64(top) + 1):
+        while head[b] >= 0:
+            e = head[b]
+            head[b] = nxt[e]
+            c = cell[e]
+            pops += 1
+            if pops > cap:
+                return False
+            cost = flat_cum[c]
+            given = False
+            for m in range(8):
+                if flat_cum[c + offs[m]] + _LEN[m] == cost:
+                    given = True
+                    break
+            if given:
+                continue
+            lost.append(c)
+            used = _drop(c, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
+                         top)  # fmt: skip
+            if used < 0:
+                return False
+    used = 0
+    done = queued  # reused: 2 marks a cell settled in this phase
     for group in (lost, opened):
         for p in group:
             if not flat_pass[p]:
@@ -203,25 +215,35 @@ def _repair(passable, old_pass, cum, starts, cap):
             for m in range(8):
                 best = min(best, flat_cum[p + offs[m]] + _LEN[m])
             if best < flat_cum[p]:
-                flat_cum[p] = best
-                count = _queue(tree, refs, where, count, cap, best, p)
-                if count < 0:
+                if best >= buckets:
                     return False
-    while count > 0:
-        value, p = _pop(tree, refs, where, count, cap)
-        count -= 1
-        pops += 1
-        if pops > cap:
-            return False
-        for m in range(8):
-            nb = p + offs[m]
-            if flat_pass[nb]:
-                new = value + _LEN[m]
-                if new < flat_cum[nb]:
-                    flat_cum[nb] = new
-                    count = _queue(tree, refs, where, count, cap, new, nb)
-                    if count < 0:
-                        return False
+                flat_cum[p] = best
+                used = _push(head, nxt, cell, used, np.int64(best), p)
+                if used < 0:
+                    return False
+    for b in range(buckets):
+        while head[b] >= 0:
+            e = head[b]
+            head[b] = nxt[e]
+            p = cell[e]
+            value = flat_cum[p]
+            if np.int64(value) != b or done[p] == 2:  # improved since (settled lower) or twice
+                continue
+            done[p] = 2
+            pops += 1
+            if pops > cap:
+                return False
+            for m in range(8):
+                nb = p + offs[m]
+                if flat_pass[nb]:
+                    new = value + _LEN[m]
+                    if new < flat_cum[nb]:
+                        if new >= buckets:
+                            return False
+                        flat_cum[nb] = new
+                        used = _push(head, nxt, cell, used, np.int64(new), nb)
+                        if used < 0:
+                            return False
     return True
 
 
