@@ -108,12 +108,12 @@ def test_thin_is_skeletonize():
         assert np.array_equal(thin(img), skeletonize(img))
 
 
-@pytest.mark.parametrize("budget", [6, 10**6, 0])
+@pytest.mark.parametrize("budget", [thinning.LOOK_BUDGET, 10**6, 0])
 def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
     """Maps changed as scans change them (walls appear, blocks open, frontiers close and
     reopen), thinned in turn, with maps of another kind in between: each skeleton is
     scikit-image's, pixel for pixel, whether the replay runs to its end (budget 10**6),
-    gives up at once (0) or where a fresh run is cheaper (the default)."""
+    gives up at once (0) or where a fresh run is cheaper (the module's budget)."""
     monkeypatch.setattr(thinning, "LOOK_BUDGET", budget)
     monkeypatch.setattr(thinning, "_RUNS", [])
     replays = []

@@ -15,8 +15,9 @@ their neighbours and takes every other pixel's removal pass from the kept run; i
 where the fresh run would (after a full iteration that removes nothing), so its result
 is the fresh run's, pixel for pixel. Consecutive replans' inputs differ in tens of
 pixels, but the differences travel with the peeling front (~160 pixels per pass over
-~160 passes on Parallel-Hallway), so a replay costs about 0.6 of a fresh run
-(``experiments/replan_speed``, *thinning replay*).
+~150 passes on Parallel-Hallway), so a replay costs about 0.6 of a fresh run there
+(``experiments/replan_speed``, *thinning replayed*), and more than a fresh run once a
+hundred or so input pixels changed (the revealed maps of V_I labels).
 
 The last :data:`MAX_KEPT` runs are kept (one process's planners and V_I labels thin
 different maps in turn); a new input replays from the kept run whose input differs
@@ -36,12 +37,16 @@ KEPT = np.int32(2**30)
 MAX_KEPT = 8
 """How many runs are kept to replay from."""
 
-MAX_CHANGED_PIXELS = 4096
-"""A new input that differs from every kept input in more pixels runs fresh."""
+MAX_CHANGED_PIXELS = 256
+"""A new input that differs from every kept input in more pixels runs fresh (on
+Parallel-Hallway datagen trials a replay costs 0.3-0.6 ms below 50 changed pixels, 2.7-3.2
+ms at 100-200, a fresh run 1.4-1.9)."""
 
-LOOK_BUDGET = 6
+LOOK_BUDGET = 1.5
 """A replay gives up (and the input runs fresh) once it has looked at this many times as
-many pixels as the input sets: past it a fresh run is the cheaper."""
+many pixels as the input sets, about what a fresh run costs. A planner's consecutive maps
+mostly stay under it (a trial's thinning 1.6x faster than fresh); most replays of the
+revealed maps of V_I labels give up (their thinning costs about what fresh runs do)."""
 
 # Zhang-Suen's removal classes by 8-neighbourhood code (scikit-image's
 # ``_fast_skeletonize`` table: 1 removed in the first pass, 2 in the second, 3 in both).
