@@ -108,6 +108,19 @@ def test_thin_is_skeletonize():
         assert np.array_equal(thin(img), skeletonize(img))
 
 
+def _recorded(monkeypatch, module, name: str) -> list:
+    """Replace ``module.name`` by a wrapper that records what each call returns."""
+    results = []
+    original = getattr(module, name)
+
+    def recorded(*args):
+        results.append(original(*args))
+        return results[-1]
+
+    monkeypatch.setattr(module, name, recorded)
+    return results
+
+
 @pytest.mark.parametrize("budget", [thinning.LOOK_BUDGET, 10**6, 0])
 def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
     """Maps changed as scans change them (walls appear, blocks open, frontiers close and
@@ -116,14 +129,7 @@ def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
     gives up at once (0) or where a fresh run is cheaper (the module's budget)."""
     monkeypatch.setattr(thinning, "LOOK_BUDGET", budget)
     monkeypatch.setattr(thinning, "_RUNS", [])
-    replays = []
-    replay = thinning._replay
-
-    def counted(*args):
-        replays.append(replay(*args))
-        return replays[-1]
-
-    monkeypatch.setattr(thinning, "_replay", counted)
+    replays = _recorded(monkeypatch, thinning, "_replay")
     rng = np.random.default_rng(5)
     space = np.ones((70, 90), bool)
     space[rng.random(space.shape) < 0.01] = False
@@ -153,14 +159,7 @@ def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
     fresh field, cell for cell: repaired, or searched afresh when the repair would pop
     more than ``cap`` cells (or more than ``cap / 32`` changed)."""
     monkeypatch.setattr(fields, "_REPAIR_CAP", cap)
-    outcomes = []
-    repair = fields._repair
-
-    def recorded(*args):
-        outcomes.append(repair(*args))
-        return outcomes[-1]
-
-    monkeypatch.setattr(fields, "_repair", recorded)
+    outcomes = _recorded(monkeypatch, fields, "_repair")
     rng = np.random.default_rng(4)
     trav = rng.random((45, 50)) < 0.8
     start = [(22, 25)]
