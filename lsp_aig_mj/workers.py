@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
@@ -16,6 +18,27 @@ def pin_threads(use_torch: bool = False) -> None:
         import torch
 
         torch.set_num_threads(1)
+
+
+@contextmanager
+def one_thread_children() -> Iterator[None]:
+    """While open, processes started from here inherit one BLAS/OpenMP thread each.
+
+    A spawned worker imports numpy (and its OpenBLAS) to unpickle its initializer, so
+    :func:`pin_threads` there comes too late for those libraries: two workers on two
+    cores then each run two BLAS threads, and V_I data generation ran 2-3x slower per
+    trial than in one process. The variables are set for the pool's whole life (it may
+    start replacement workers) and restored after."""
+    saved = {var: os.environ.get(var) for var in THREAD_VARS}
+    os.environ.update(dict.fromkeys(THREAD_VARS, "1"))
+    try:
+        yield
+    finally:
+        for var, value in saved.items():
+            if value is None:
+                os.environ.pop(var, None)
+            else:
+                os.environ[var] = value
 
 
 def start_ray(workers: int, address: str | None) -> bool:

@@ -4,6 +4,7 @@ trial crashes is recorded, not fatal, and retried by the next run."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,7 @@ from lsp_aig_mj import datagen
 from lsp_aig_mj.datagen import batch
 from lsp_aig_mj.datagen.__main__ import main as datagen_main
 from lsp_aig_mj.learning.dataset import seed_file
+from lsp_aig_mj.workers import THREAD_VARS
 
 ROOT = Path(__file__).resolve().parents[1]
 JINT = ROOT / "scenarios" / "jint.yaml"
@@ -69,3 +71,23 @@ def test_a_crashing_seed_is_recorded_and_retried(tmp_path, monkeypatch):
 def test_ray_only_options_need_the_ray_backend(tmp_path, capsys):
     rc = datagen_main([str(JINT), "--seeds", "0:1", "--address", "auto", "--out", str(tmp_path)])
     assert rc == 2 and "--address: only with --backend ray" in capsys.readouterr().err
+
+
+def test_pool_workers_inherit_one_thread_per_library(monkeypatch):
+    """A spawned worker loads numpy's OpenBLAS before its initializer runs, so the pool
+    must start with the one-thread variables already set (two BLAS threads in each of
+    two workers on two cores made V_I labelling 2-3x slower), and restore them after."""
+    for var in THREAD_VARS:
+        monkeypatch.setenv(var, "4")
+    seen = []
+    spawn = batch.mp.get_context("spawn")
+
+    class Recording:
+        def Pool(self, *args, **kwargs):  # noqa: N802 (multiprocessing's name)
+            seen.append({var: os.environ.get(var) for var in THREAD_VARS})
+            return spawn.Pool(*args, **kwargs)
+
+    monkeypatch.setattr(batch.mp, "get_context", lambda method: Recording())
+    assert list(batch._results([], 2, "process", None)) == []
+    assert seen == [dict.fromkeys(THREAD_VARS, "1")]
+    assert all(os.environ[var] == "4" for var in THREAD_VARS)

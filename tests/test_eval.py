@@ -23,7 +23,8 @@ import yaml
 from lsp_aig_mj import trial
 from lsp_aig_mj.eval import report
 from lsp_aig_mj.eval.__main__ import main as eval_main
-from lsp_aig_mj.eval.runner import THREAD_VARS, finished_summary
+from lsp_aig_mj.eval.runner import finished_summary
+from lsp_aig_mj.workers import THREAD_VARS
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED_JINT = ROOT / "scenarios" / "jint.yaml"

@@ -17,7 +17,7 @@ from pathlib import Path
 from lsp_aig_mj.config import Scenario
 from lsp_aig_mj.datagen.samples import generate_seed
 from lsp_aig_mj.files import write_text_atomic
-from lsp_aig_mj.workers import pin_threads, ray_capacity, start_ray
+from lsp_aig_mj.workers import one_thread_children, pin_threads, ray_capacity, start_ray
 
 
 def _worker_init() -> None:
@@ -125,7 +125,10 @@ def _results(jobs: list[tuple], workers: int, backend: str, address: str | None)
         # the pool's context instead, which terminates them (finished seeds are kept).
         previous = signal.signal(signal.SIGTERM, _exit_on_sigterm)
         try:
-            with mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool:
+            with (
+                one_thread_children(),
+                mp.get_context("spawn").Pool(workers, initializer=_worker_init) as pool,
+            ):
                 yield from pool.imap_unordered(_work, jobs)
         finally:
             signal.signal(signal.SIGTERM, previous)

@@ -33,7 +33,7 @@ from pathlib import Path
 
 from lsp_aig_mj.config import Scenario
 from lsp_aig_mj.files import write_json_atomic
-from lsp_aig_mj.workers import THREAD_VARS, pin_threads, ray_capacity, start_ray
+from lsp_aig_mj.workers import one_thread_children, pin_threads, ray_capacity, start_ray
 
 BACKENDS = ("process", "ray")
 INTERRUPTED = "interrupted"
@@ -149,9 +149,8 @@ class _Pool:
     """A spawn-context process pool (the default backend)."""
 
     def __init__(self, workers: int, use_torch: bool) -> None:
-        # Workers load numpy (OpenBLAS) before their initializer runs: they must inherit these.
-        self._saved_env = {var: os.environ.get(var) for var in THREAD_VARS}
-        os.environ.update(dict.fromkeys(THREAD_VARS, "1"))
+        self._env = one_thread_children()
+        self._env.__enter__()
         ctx = mp.get_context("spawn")
         self._stop_event = ctx.Event()
         self._pool = futures.ProcessPoolExecutor(
@@ -174,11 +173,7 @@ class _Pool:
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
-        for var, value in self._saved_env.items():
-            if value is None:
-                os.environ.pop(var, None)
-            else:
-                os.environ[var] = value
+        self._env.__exit__(None, None, None)
 
 
 class _Serial(_Pool):
