@@ -207,7 +207,7 @@ def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, at
             ctx = _linear(mean, ctx_w[layer], ctx_b[layer])[0]
         for i in targets:
             # y = h + (leaky_relu(conv + bias) [+ context]), then LayerNorm, row by row in
-            # the whole-array operations' order (numpy's mean: one float32 sum in order).
+            # the whole-array operations' order (numba's mean: one float32 sum in order).
             for q in range(hidden):
                 u = conv[i, q] + cbias[layer, q]
                 if u < 0:
