@@ -7,15 +7,14 @@ did. Unknown keys are refused at every level; errors become one
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-
-class ConfigError(ValueError):
-    """Bad scenario input; ``str()`` is the one line to show the user."""
+from lsp_aig_mj.errors import ConfigError
 
 
 class _Strict(BaseModel):
@@ -248,8 +247,31 @@ def scenario_from_dict(data: object, source: str = "<scenario>") -> Scenario:
         raise ConfigError(f"{source}: {_first_error(err)}") from None
 
 
+SCENARIO_RELATIVE_PATHS: tuple[tuple[str, ...], ...] = (("planner", "models"),)
+"""Mappings whose string values are files named relative to the scenario file's folder
+(``--set`` values stay relative to the working directory, as any command-line path)."""
+
+
+def resolve_relative_paths(data: dict, base: Path) -> dict:
+    """``data`` with each relative path under :data:`SCENARIO_RELATIVE_PATHS` joined to
+    ``base`` (normalised: ``scenarios/../models/x.pt`` -> ``models/x.pt``)."""
+    for keys in SCENARIO_RELATIVE_PATHS:
+        node = data
+        for key in keys:
+            node = node.get(key) if isinstance(node, dict) else None
+        if not isinstance(node, dict):
+            continue
+        for name, value in node.items():
+            if isinstance(value, str) and value and not Path(value).is_absolute():
+                node[name] = os.path.normpath(base / value)
+    return data
+
+
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
-    """Read, override and validate a scenario file; raises :class:`ConfigError`."""
+    """Read, override and validate a scenario file; raises :class:`ConfigError`.
+
+    Model paths in the file are relative to its folder, so a scenario works from any
+    working directory; paths given in ``overrides`` are relative to the working one."""
     path = Path(path)
     try:
         data = yaml.safe_load(path.read_text())
@@ -263,6 +285,7 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
         raise ConfigError(f"{path}: malformed YAML{where}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
+    data = resolve_relative_paths(data, path.parent)
     if overrides:
         data = apply_overrides(data, overrides)
     return scenario_from_dict(data, str(path))

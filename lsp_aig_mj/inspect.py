@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.cli import OneLineParser, run_command
 from lsp_aig_mj.files import write_atomic
 from lsp_aig_mj.logging.reader import Decision, LogReadError, RunLog, read_run
 
@@ -197,4 +197,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import yaml
 
-from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.cli import OneLineParser, run_command
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -246,4 +246,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

@@ -1,9 +1,12 @@
-"""``python -m lsp_aig_mj.run SCENARIO.yaml``: run trials and log them.
+"""python -m lsp_aig_mj.run SCENARIO.yaml: run trials and log them.
 
-Each trial writes ``OUT/<scenario>/<planner>-seed<N>/`` with ``run.mcap``,
-``summary.json`` and, when rendering is on, ``topdown.png``. Exit codes: 0 when
-every trial reached the goal, 1 when one did not, 2 on bad input (one line on
-stderr naming the file and field; nothing is simulated).
+Each trial writes OUT/<scenario>/<planner>-seed<N>/ with run.mcap, summary.json
+and, when rendering is on, topdown.png; a rerun replaces that folder (and says so).
+Model files named in the scenario are found relative to the scenario file.
+
+Exit codes: 0 every trial reached the goal, 1 one did not, 2 bad input (one line
+on stderr naming the file and field; nothing is simulated), 130 interrupted by
+SIGINT or SIGTERM (a trial under way ends as "interrupted" with a finished log).
 """
 
 from __future__ import annotations
@@ -14,9 +17,13 @@ import os
 import signal
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from lsp_aig_mj.cli import OneLineParser, bad_input
-from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
+from lsp_aig_mj.cli import EXIT_INTERRUPTED, OneLineParser, bad_input, plain_text, run_command
+from lsp_aig_mj.errors import ConfigError
+
+if TYPE_CHECKING:
+    from lsp_aig_mj.config import Scenario
 
 
 def check_planner(scenario: Scenario, source: str) -> None:
@@ -33,13 +40,16 @@ def check_planner(scenario: Scenario, source: str) -> None:
     if cls.environments is not None and env not in cls.environments:
         needs = " or ".join(cls.environments)
         raise ConfigError(f"{source}: planner.name: {name} needs environment {needs}")
-    for key, path in scenario.planner.models.items():
-        if not Path(path).is_file():
-            raise ConfigError(f"{source}: planner.models.{key}: no such file {path}")
-    for key in cls.required_models:
-        if key not in scenario.planner.models:
+    for key in cls.required_models:  # the models this planner reads; others may be absent
+        path = scenario.planner.models.get(key)
+        if path is None:
             raise ConfigError(f"{source}: planner.models.{key}: required by {name}")
-        check_model_file(source, key, scenario.planner.models[key], key)
+        if not Path(path).is_file():
+            raise ConfigError(
+                f"{source}: planner.models.{key}: no such file {path} "
+                "(a scenario's model paths are relative to its folder)"
+            )
+        check_model_file(source, key, path, key)
     try:
         cls.check_scenario(scenario)
     except ValueError as err:
@@ -56,14 +66,26 @@ def check_model_file(scenario_path: str, key: str, path: str, kind: str) -> None
         raise ConfigError(f"{scenario_path}: planner.models.{key}: {err}") from None
 
 
+def planners_epilog() -> str:
+    """The registered planners, one line each, for ``--help``."""
+    from lsp_aig_mj.planning import PLANNERS
+
+    lines = [f"  {name:<11} {plain_text(cls.__doc__.strip().splitlines()[0])}"
+             for name, cls in sorted(PLANNERS.items())]  # fmt: skip
+    return "planners (--planner; the default is the scenario's planner.name):\n" + "\n".join(
+        lines
+    )
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = OneLineParser(
         prog="python -m lsp_aig_mj.run",
         description=__doc__,
+        epilog=planners_epilog(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("scenario", help="scenario YAML file (see scenarios/)")
-    p.add_argument("--planner", help="override planner.name")
+    p.add_argument("--planner", help="override planner.name (planners below)")
     p.add_argument(
         "--seed",
         type=int,
@@ -93,6 +115,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
     """Everything that can be refused before any simulation starts."""
+    from lsp_aig_mj.config import load_scenario
+
     overrides = list(args.overrides)
     if args.planner:
         overrides.append(f"planner.name={args.planner}")
@@ -144,6 +168,8 @@ def check_port_free(port: int, source: str) -> None:
     from lsp_aig_mj.logging.writer import LIVE_HOST
 
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        # As a server binds: a port whose last connections linger in TIME_WAIT is free.
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             sock.bind((LIVE_HOST, port))
         except OSError as err:
@@ -190,8 +216,6 @@ def main(argv: list[str] | None = None) -> int:
     def _stop(signum, frame):  # noqa: ARG001
         STOP.set()
 
-    signal.signal(signal.SIGINT, _stop)
-    signal.signal(signal.SIGTERM, _stop)
     all_ok = True
     for seed in seeds:
         spec = TrialSpec(
@@ -201,19 +225,23 @@ def main(argv: list[str] | None = None) -> int:
             trial_dir(out, scenario, planner, seed),
             scenario_path=str(args.scenario),
         )
+        if spec.out_dir.exists() and any(spec.out_dir.iterdir()):
+            print(f"replacing the earlier trial in {spec.out_dir}", file=sys.stderr, flush=True)
         if scenario.logging.live:
             port = scenario.logging.live_port
             print(f"live view: Foxglove -> Open connection -> ws://localhost:{port}", flush=True)
-        bar = ProgressBar(f"{planner} seed {seed}", scenario.limits.max_sim_time_s,
-                          enabled=False if args.quiet else None)  # fmt: skip
+        bar = ProgressBar(f"{planner} seed {seed}", enabled=False if args.quiet else None)
+        # From here a signal ends the trial as "interrupted", its log finished.
+        signal.signal(signal.SIGINT, _stop)
+        signal.signal(signal.SIGTERM, _stop)
         summary = run_trial(spec, observers=[bar])
         all_ok &= bool(summary["success"])
         print(json.dumps(summary) if args.json else summary_line(summary, spec.out_dir), flush=True)
         if STOP.is_set():
-            break
+            return EXIT_INTERRUPTED
     return 0 if all_ok else 1
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))
 

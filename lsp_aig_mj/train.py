@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.cli import OneLineParser, run_command
 
 if TYPE_CHECKING:
     from lsp_aig_mj.learning.models import Architecture
@@ -183,4 +183,4 @@ def model_card(
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

@@ -11,8 +11,8 @@ seeds:
 planner:
   name: naive
   models:
-    lsp: models/jint/lsp_gnn.pt
-    voi: models/jint/voi.pt
+    lsp: ../models/jint/lsp_gnn.pt
+    voi: ../models/jint/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34

@@ -24,8 +24,8 @@ planner:
     # (scenarios/train/parallel_blocked_{lsp,voi}.yaml): on 100 seeds both learned
     # planners cost ~40-60 m less than networks on the paper's 7 node features
     # (docs/NOTES.md).
-    lsp: models/parallel_blocked/lsp_gnn.pt
-    voi: models/parallel_blocked/voi.pt
+    lsp: ../models/parallel_blocked/lsp_gnn.pt
+    voi: ../models/parallel_blocked/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34

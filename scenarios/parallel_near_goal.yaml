@@ -18,8 +18,8 @@ planner:
   models:
     # Networks on goal-offset graphs (datagen.graph below; not in the paper),
     # trained on parallel.yaml's world (scenarios/train/parallel_{lsp,voi}.yaml).
-    lsp: models/parallel/lsp_gnn.pt
-    voi: models/parallel/voi.pt
+    lsp: ../models/parallel/lsp_gnn.pt
+    voi: ../models/parallel/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34

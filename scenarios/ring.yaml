@@ -9,8 +9,8 @@ seeds:
 planner:
   name: naive
   models:
-    lsp: models/ring/lsp_gnn.pt
-    voi: models/ring/voi.pt
+    lsp: ../models/ring/lsp_gnn.pt
+    voi: ../models/ring/voi.pt
 robot:
   radius_m: 0.22
   wheel_base_m: 0.34

@@ -272,7 +272,16 @@ FILE_CASES = {
     "negative_run_seed": (_mutate("seeds.run", [-3]), ["seeds"]),
     "section_not_a_mapping": (_mutate("robot", 5), ["robot"]),
     "unknown_planner": (_mutate("planner.name", "nope"), ["planner.name", "nope"]),
-    "missing_model": (_mutate("planner.models.gnn", "/nonexistent.pt"), ["planner.models.gnn"]),
+    "missing_model": (
+        lambda data: _mutate("planner.name", "lsp_gnn")(
+            _mutate("planner.models.lsp", "/nonexistent.pt")(data)
+        ),
+        ["planner.models.lsp", "/nonexistent.pt"],
+    ),
+    "model_beside_another_scenario": (
+        _mutate("planner.name", "lsp_gnn"),  # ../models/jint/lsp_gnn.pt beside a copy in tmp
+        ["planner.models.lsp", "relative to its folder"],
+    ),
     "unknown_backend": (_mutate("render.backend", "vulkan"), ["render.backend"]),
 }
 
@@ -317,8 +326,8 @@ CLI_CASES = {
         [str(JINT), "environment.name"],
     ),
     "set_missing_model": (
-        ["--set", "planner.models.gnn=/nonexistent.pt"],
-        [str(JINT), "planner.models.gnn", "/nonexistent.pt"],
+        ["--planner", "lsp_gnn", "--set", "planner.models.lsp=/nonexistent.pt"],
+        [str(JINT), "planner.models.lsp", "/nonexistent.pt"],
     ),
     "negative_seed": (["--seed", "-1"], ["--seed"]),
     "set_unknown_world_parameter": (

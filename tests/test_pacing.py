@@ -15,7 +15,7 @@ def state_at(sim_s: float, cost_m: float = 0.0, replans: int = 0) -> SimpleNames
 
 def test_the_bar_is_silent_when_stderr_is_not_a_terminal(monkeypatch):
     monkeypatch.setattr("sys.stderr", io.StringIO())  # pytest's capture: not a terminal
-    bar = ProgressBar("naive seed 0", 60.0)
+    bar = ProgressBar("naive seed 0")
     assert bar.bar.disable
     bar.on_tick(state_at(5.0), None, (0.0, 0.0))
     bar.close({})
@@ -24,14 +24,15 @@ def test_the_bar_is_silent_when_stderr_is_not_a_terminal(monkeypatch):
 def test_the_bar_counts_sim_seconds_cost_and_replans(monkeypatch):
     err = io.StringIO()
     monkeypatch.setattr("sys.stderr", err)
-    bar = ProgressBar("lsp_aig seed 3", 100.0, enabled=True)
+    bar = ProgressBar("lsp_aig seed 3", enabled=True)
     for t in (0.05, 0.5, 1.0, 2.5, 7.2):
         bar.on_tick(state_at(t, cost_m=t * 0.8, replans=int(t * 2)), None, (0.0, 0.0))
     assert bar.bar.n == 7  # whole sim seconds shown
-    assert bar.bar.total == 100
+    assert bar.bar.total is None  # no percentage of the time limit
     bar.bar.refresh()
     text = err.getvalue()
     assert "lsp_aig seed 3" in text and "sim s" in text and "cost_m=5.8" in text
+    assert "%" not in text and "/" not in text.split("sim s")[0]
     assert "replans=14" in text
     bar.close({})
 

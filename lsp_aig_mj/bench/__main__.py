@@ -8,7 +8,7 @@ import json
 import sys
 from collections.abc import Callable
 
-from lsp_aig_mj.cli import OneLineParser
+from lsp_aig_mj.cli import OneLineParser, run_command
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
 
 
@@ -121,4 +121,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

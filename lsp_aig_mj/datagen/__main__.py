@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 import lsp_aig_mj.datagen as datagen
-from lsp_aig_mj.cli import OneLineParser, bad_input, parse_seed_range
+from lsp_aig_mj.cli import OneLineParser, bad_input, parse_seed_range, run_command
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
 from lsp_aig_mj.datagen.batch import run_datagen
 
@@ -102,4 +102,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

@@ -28,7 +28,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from lsp_aig_mj.cli import OneLineParser, parse_seed_range
+from lsp_aig_mj.cli import OneLineParser, parse_seed_range, run_command
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
 from lsp_aig_mj.eval.runner import (
     BACKENDS,
@@ -317,4 +317,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))

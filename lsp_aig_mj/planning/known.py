@@ -35,7 +35,7 @@ if TYPE_CHECKING:
 
 @register_planner("known")
 class KnownMapPlanner(Planner):
-    """Shortest path on the known map; ``known_occupancy`` is True on walls."""
+    """Shortest path on the full map, the lower bound (``known_occupancy``: True on walls)."""
 
     def __init__(
         self,

@@ -51,7 +51,9 @@ if TYPE_CHECKING:
 
 @register_planner("lsp_gnn")
 class LspGnnPlanner(Planner):
-    """LSP with GNN estimates; ``voi_model_path`` turns it into LSP-AIG."""
+    """Learning over Subgoals: a GNN's P_S, R_S, R_E per frontier and the Eq. 2 search.
+
+    ``voi_model_path`` turns it into LSP-AIG."""
 
     required_models = ("lsp",)
 

@@ -93,7 +93,6 @@ def map_room_candidates(world: World) -> list[tuple[float, float]]:
 
 @register_planner("map_seeker")
 class MapSeekerPlanner(NaivePlanner):
-    environments = ("parallel",)
     """Visit the map-room candidates nearer first until the map is revealed, then go naive.
 
     ``candidates_xy_m`` are the places a map room could be (see
@@ -101,6 +100,8 @@ class MapSeekerPlanner(NaivePlanner):
     planner ones plus ``reach_radius_m``, ``check_radius_m`` and
     ``min_seen_cells`` (see the module docstring).
     """
+
+    environments = ("parallel",)
 
     def __init__(
         self,

@@ -11,20 +11,20 @@ from lsp_aig_mj.trial.observers import TrialObserver, TrialState
 
 
 class ProgressBar(TrialObserver):
-    """A tqdm bar on stderr over simulated time: sim s, cost so far, replans.
+    """A tqdm counter on stderr of simulated time, with the cost so far and replans.
 
-    Silent unless stderr is a terminal (or ``enabled`` says otherwise), so logs and
-    pipes stay clean."""
+    It counts up with no total: how long a trial takes is not known until the robot is
+    at the goal, and the time limit is no estimate of it. Silent unless stderr is a
+    terminal (or ``enabled`` says otherwise), so logs and pipes stay clean."""
 
     UPDATE_EVERY_S = 1.0
     """Sim seconds between bar updates."""
 
-    def __init__(self, label: str, max_sim_time_s: float, enabled: bool | None = None):
+    def __init__(self, label: str, enabled: bool | None = None):
         from tqdm import tqdm
 
         show = sys.stderr.isatty() if enabled is None else enabled
-        self.bar = tqdm(total=round(max_sim_time_s), desc=label, unit="sim s", disable=not show,
-                        leave=False, file=sys.stderr)  # fmt: skip
+        self.bar = tqdm(desc=label, unit="sim s", disable=not show, leave=False, file=sys.stderr)
         self._shown_s = 0
 
     def on_tick(self, state: TrialState, pose: Pose2D, velocity: tuple[float, float]) -> None:

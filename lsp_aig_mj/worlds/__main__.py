@@ -17,6 +17,7 @@ import tempfile
 from collections.abc import Callable
 from typing import BinaryIO
 
+from lsp_aig_mj.cli import run_command
 from lsp_aig_mj.files import write_atomic
 from lsp_aig_mj.worlds import ENVIRONMENTS, World, WorldGenerationError, generate
 
@@ -178,4 +179,4 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run_command(main))
