@@ -11,11 +11,13 @@ This module imports nothing heavy, so a command takes over its signals at once.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
 import signal
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
 from typing import NoReturn
 
 from lsp_aig_mj.errors import ConfigError
@@ -66,6 +68,28 @@ class Interrupted(KeyboardInterrupt):
 
 def _raise_interrupted(signum: int, frame: object) -> None:  # noqa: ARG001
     raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block ends, then raise :class:`Interrupted`.
+
+    For imports and model loads: torch and torch-geometric run TorchScript while they
+    load, and an exception raised inside its callbacks aborts the process (SIGABRT)
+    instead of unwinding. Outside the main thread this does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    saved = {s: signal.signal(s, lambda signum, frame: pending.append(signum))
+             for s in (signal.SIGINT, signal.SIGTERM)}  # fmt: skip
+    try:
+        yield
+    finally:
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)
+    if pending:
+        raise Interrupted(pending[0])
 
 
 def run_command(main: Callable[[list[str] | None], int], argv: list[str] | None = None) -> int:

@@ -191,6 +191,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"error: {args.render}: cannot write: {exc.strerror or exc}", file=sys.stderr)
             return 2
     print(format_text(log))
+    if args.render:
+        print(f"picture: {summary['render']}")
     if args.json:
         print(json.dumps(_json_safe(summary), default=str, separators=(",", ":")))
     return 0

@@ -19,7 +19,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from lsp_aig_mj.cli import EXIT_INTERRUPTED, OneLineParser, bad_input, plain_text, run_command
+from lsp_aig_mj.cli import (
+    EXIT_INTERRUPTED,
+    OneLineParser,
+    bad_input,
+    plain_text,
+    run_command,
+    signals_deferred,
+)
 from lsp_aig_mj.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -203,11 +210,28 @@ def summary_line(s: dict, out_dir: Path) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    try:
-        scenario, planner, seeds, out = validate(args)
-    except ConfigError as err:
-        return bad_input(err)
+    from lsp_aig_mj import warmup
 
+    with signals_deferred():  # torch loads below: a signal is honoured after it
+        compiling = warmup.start()  # on a cold cache, in child processes while this goes on
+    try:
+        try:
+            with signals_deferred():
+                scenario, planner, seeds, out = validate(args)
+        except ConfigError as err:
+            return bad_input(err)
+        if compiling is not None:
+            compiling.wait()
+        return run_trials(args, scenario, planner, seeds, out)
+    finally:
+        if compiling is not None:
+            compiling.stop()
+
+
+def run_trials(
+    args: argparse.Namespace, scenario: Scenario, planner: str, seeds: list[int], out: Path
+) -> int:
+    """One trial per seed; the exit code."""
     from lsp_aig_mj.trial import STOP, TrialSpec, run_trial, trial_dir
     from lsp_aig_mj.trial.pacing import ProgressBar
 

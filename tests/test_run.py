@@ -179,11 +179,11 @@ def file_size(path: Path) -> int:
 
 
 @contextlib.contextmanager
-def started(*argv: str | Path):
+def started(*argv: str | Path, cwd: Path = ROOT):
     """A ``python -m ...`` subprocess, killed and reaped however the test ends."""
     proc = subprocess.Popen(
         [sys.executable, "-m", *map(str, argv)],
-        cwd=ROOT,
+        cwd=cwd,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -471,7 +471,7 @@ def test_signal_stops_the_trial_cleanly(tmp_path, signum):
         wait_for(lambda: file_size(mcap) > 50_000, 60, proc)  # inside the trial loop
         proc.send_signal(signum)
         stdout, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 1, stderr
+    assert proc.returncode == 130, stderr
     assert "Traceback" not in stderr
     summary = json.loads((mcap.parent / "summary.json").read_text())
     assert summary["termination"] == "interrupted" and summary["success"] is False
@@ -482,3 +482,68 @@ def test_signal_stops_the_trial_cleanly(tmp_path, signum):
     assert log.has_footer, "the interrupted log must be finished, not truncated"
     assert parse_outcome(log.metadata["outcome"], summary) == summary
     assert max(log.log_times_ns["/odom"]) / 1e9 == pytest.approx(summary["sim_time_s"], abs=0.15)
+
+
+@pytest.mark.parametrize("after_s", [0.3, 1.5], ids=["imports", "validation"])
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_while_starting_is_one_line_and_writes_nothing(tmp_path, signum, after_s):
+    """Before the first trial (imports, the model check): one line, exit 130, no folder."""
+    with started("lsp_aig_mj.run", PARALLEL, "--out", tmp_path / "out") as proc:
+        time.sleep(after_s)
+        if proc.poll() is not None:
+            pytest.fail(f"ended before the signal: {proc.communicate()[1][-2000:]}")
+        proc.send_signal(signum)
+        stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert stdout == ""
+    lines = stderr.splitlines()
+    assert len(lines) in (1, 2), stderr  # "compiling kernels, ..." first on a cold cache
+    assert lines[-1].startswith(f"interrupted ({signal.Signals(signum).name})")
+    assert not (tmp_path / "out" / "parallel").exists()
+
+
+def test_a_shipped_scenario_runs_from_any_directory(tmp_path):
+    """Its model paths are the scenario file's; outputs go under the working directory."""
+    argv = ["lsp_aig_mj.run", JINT, "--planner", "lsp_gnn", "--set", "limits.max_sim_time_s=3"]
+    for attempt in ("first", "rerun"):
+        with started(*argv, "--json", cwd=tmp_path) as proc:
+            stdout, stderr = proc.communicate(timeout=300)
+        assert proc.returncode == 1, stderr  # the time limit, not an error
+        summary = json.loads(stdout.splitlines()[-1])
+        assert summary["termination"] == "timeout"
+        assert summary["models"]["lsp"]["file"] == str(ROOT / "models" / "jint" / "lsp_gnn.pt")
+        trial = tmp_path / "logs" / "jint" / "lsp_gnn-seed0"
+        assert (trial / "summary.json").is_file()
+        replaced = f"replacing the earlier trial in {Path('logs') / 'jint' / 'lsp_gnn-seed0'}"
+        assert (replaced in stderr) == (attempt == "rerun"), stderr
+
+
+def test_inspect_into_a_closed_pipe_ends_quietly(naive_jint):
+    """``inspect RUN.mcap | head -1``: no BrokenPipeError traceback."""
+    mcap = naive_jint.mcap("jint", "naive", 0)
+    res = subprocess.run(
+        f"{sys.executable} -m lsp_aig_mj.inspect {mcap} | head -1",
+        shell=True, capture_output=True, text=True, timeout=60, cwd=ROOT,
+    )  # fmt: skip
+    assert res.returncode == 0 and len(res.stdout.splitlines()) == 1
+    assert res.stderr == ""
+
+
+def test_inspect_says_where_it_drew(naive_jint, tmp_path):
+    png = tmp_path / "view.png"
+    mcap = naive_jint.mcap("jint", "naive", 0)
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert inspect_cmd.main([str(mcap), "--render", str(png)]) == 0
+    assert buf.getvalue().splitlines()[-1] == f"picture: {png}"
+
+
+def test_help_is_plain_text_and_lists_the_planners():
+    res = subprocess.run([sys.executable, "-m", "lsp_aig_mj.run", "--help"], capture_output=True,
+                         text=True, timeout=60, cwd=ROOT)  # fmt: skip
+    assert res.returncode == 0
+    assert "``" not in res.stdout and ":data:" not in res.stdout
+    from lsp_aig_mj.planning import PLANNERS
+
+    listed = res.stdout.split("planners (--planner")[1]
+    assert all(f"  {name} " in listed for name in PLANNERS)

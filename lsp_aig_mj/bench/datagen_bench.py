@@ -30,15 +30,19 @@ torch.set_num_threads(1)
 import lsp_aig_mj.learning.models  # torch_geometric: imported once per worker in a real run
 t0 = time.perf_counter()
 try:
-    from lsp_aig_mj.planning.fields import load_kernels
+    from lsp_aig_mj.warmup import load_kernels
     load_kernels()
-except ImportError:
-    pass
-try:
-    from lsp_aig_mj.learning.inference import load_kernel
-    load_kernel()
-except ImportError:
-    pass
+except ImportError:  # an older checkout (--against): its own warm-ups, where it has them
+    try:
+        from lsp_aig_mj.planning.fields import load_kernels
+        load_kernels()
+    except ImportError:
+        pass
+    try:
+        from lsp_aig_mj.learning.inference import load_kernel
+        load_kernel()
+    except ImportError:
+        pass
 load_s = time.perf_counter() - t0
 from lsp_aig_mj.config import load_scenario
 from lsp_aig_mj.datagen import generate_seed

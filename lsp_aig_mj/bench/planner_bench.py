@@ -68,11 +68,9 @@ def warm_up() -> float:
     """Import the networks' modules and load every compiled kernel; seconds it took."""
     t0 = time.perf_counter()
     import lsp_aig_mj.learning.models  # noqa: F401  (torch, torch-geometric)
-    from lsp_aig_mj.learning.inference import load_kernel
-    from lsp_aig_mj.planning.fields import load_kernels
+    from lsp_aig_mj.warmup import load_kernels
 
     load_kernels()
-    load_kernel()
     return time.perf_counter() - t0
 
 

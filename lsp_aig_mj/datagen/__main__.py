@@ -88,6 +88,9 @@ def main(argv: list[str] | None = None) -> int:
             raise ConfigError("--address: only with --backend ray")
     except ConfigError as err:
         return bad_input(err)
+    from lsp_aig_mj import warmup
+
+    warmup.ensure()
     command = "python -m lsp_aig_mj.datagen " + " ".join(argv if argv is not None else sys.argv[1:])
     manifest = run_datagen(scenario, seeds, out, args.workers, not args.no_progress, command,
                            args.labels, args.model, args.voi_every, args.backend,

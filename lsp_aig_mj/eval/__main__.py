@@ -28,7 +28,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from lsp_aig_mj.cli import OneLineParser, parse_seed_range, run_command
+from lsp_aig_mj.cli import OneLineParser, parse_seed_range, run_command, signals_deferred
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
 from lsp_aig_mj.eval.runner import (
     BACKENDS,
@@ -293,12 +293,15 @@ def batch_record(plan: EvalPlan, total: int, done: int, batch) -> dict:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
-        plan = validate(args)
+        with signals_deferred():  # torch loads while the models are checked
+            plan = validate(args)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    from lsp_aig_mj import warmup
     from lsp_aig_mj.eval.report import result_rows, write_report, write_results_csv
 
+    warmup.ensure()
     jobs, batch = run_trials(plan, not args.no_progress)
     keys = [(job.planner, job.seed) for job in jobs]
     rows = result_rows(batch.summaries[k] for k in keys if k in batch.summaries)
