@@ -24,9 +24,10 @@ class _Strict(BaseModel):
 
 class EnvironmentConfig(_Strict):
     name: str
-    """A registered world (``lsp_aig_mj.worlds.WORLDS``: jint, ring, parallel)."""
-    params: dict[str, float | int | str | bool] = Field(default_factory=dict)
-    """Keyword parameters of the world generator (``worlds.generate``), checked here."""
+    """A registered world (``lsp_aig_mj.worlds.WORLDS``: jint, ring, parallel, map_file)."""
+    params: dict[str, float | int | str | bool | list[float]] = Field(default_factory=dict)
+    """Keyword parameters of the world generator (``worlds.generate``), checked here (by the
+    world's parameter model where it has one)."""
 
     @field_validator("name")
     @classmethod
@@ -263,6 +264,23 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
         raise ConfigError(f"{path}: malformed YAML{where}") from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
+    resolve_world_paths(data, path.parent)
     if overrides:
         data = apply_overrides(data, overrides)
     return scenario_from_dict(data, str(path))
+
+
+def resolve_world_paths(data: dict, folder: Path) -> None:
+    """Make the relative file parameters of the scenario file's world (its
+    ``PathParam`` fields, e.g. ``map_file``'s ``map``) relative to ``folder``, the file's
+    own; ``--set`` values, applied after, stay relative to the working directory."""
+    from lsp_aig_mj.worlds import WORLDS
+
+    env = data.get("environment")
+    if not isinstance(env, dict) or env.get("name") not in WORLDS:
+        return
+    params = env.get("params")
+    for key in WORLDS[env["name"]].path_params if isinstance(params, dict) else ():
+        value = params.get(key)
+        if isinstance(value, str) and value and not Path(value).expanduser().is_absolute():
+            params[key] = str(folder / value)

@@ -4,15 +4,18 @@
 arguments returning a checked :class:`World`. Environments come from one
 registry (:data:`WORLDS`, :func:`register_world`); the built-in ones are
 ``jint`` (J-Intersection), ``ring`` (Ring-Office) and ``parallel``
-(Parallel-Hallway), each module's docstring describing its layout.
+(Parallel-Hallway), each module's docstring describing its layout, and ``map_file``
+(a ROS map_server / Nav2 map file).
 """
 
 from __future__ import annotations
 
-from lsp_aig_mj.worlds import jint, parallel, ring
+from lsp_aig_mj.worlds import jint, map_file, parallel, ring
 from lsp_aig_mj.worlds.registry import (
     COMMON_PARAMS,
     WORLDS,
+    PathParam,
+    WorldParams,
     WorldKind,
     check_params,
     generate,
@@ -37,6 +40,13 @@ register_world(
     check_params=parallel.check_params,
 )
 
+register_world(
+    "map_file",
+    map_file.generate,
+    params_model=map_file.MapFileParams,
+    check_params=map_file.check_params,
+)
+
 ENVIRONMENTS = tuple(WORLDS)
 """The built-in environments."""
 
@@ -50,6 +60,8 @@ __all__ = [
     "World",
     "WorldGenerationError",
     "WorldKind",
+    "WorldParams",
+    "PathParam",
     "check_params",
     "generate",
     "register_world",

@@ -1,0 +1,8 @@
+image: office.pgm
+labels: office_labels.png
+mode: trinary
+resolution: 0.05
+origin: [-2.0, -1.5, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
