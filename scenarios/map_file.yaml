@@ -16,8 +16,8 @@ environment:
     inflation_m: 0.75
 seeds:
   run: [0]
-  train: [0, 200]
-  eval: [10000, 10100]
+  train: [1000, 1200]  # datagen seeds; evaluation draws its start-goal pairs from 0
+  eval: [0, 100]
 planner:
   name: lsp_gnn
   models:

@@ -26,6 +26,7 @@ from lsp_aig_mj.planning.base import (
     Plan,
     Planner,
     cells_to_path_xy,
+    first_frontier_on_path,
     grid_path_cells,
     path_cost_m,
     register_planner,
@@ -196,7 +197,7 @@ class LspGnnPlanner(Planner):
             cands, d_robot, d_goal = self._reachable(grid, goal_rc, robot_field, frontiers)
         self.timer.lap("fields")
         if not cands:
-            return self.failed(frontiers, "no frontier reachable from the robot and the goal")
+            return self._optimistic(grid, occ, frontiers, robot_rc, goal_rc, robot_xy_m, goal_xy_m)
         est = self.estimate(partial_map, cands, goal_xy_m, robot_xy_m, grid)
         chosen, cost, values = self._choose(grid, cands, d_robot, d_goal, est)
         path_rc = self._path_through(grid, occ, frontiers, chosen, robot_rc, goal_rc)
@@ -258,6 +259,21 @@ class LspGnnPlanner(Planner):
         d_goal = goal_frontier_distances_cells(grid, goal_rc, frontiers, True) * res
         ok = np.isfinite(d_robot) & np.isfinite(d_goal)
         return [f for f, k in zip(frontiers, ok, strict=True) if k], d_robot[ok], d_goal[ok]
+
+    def _optimistic(self, grid, occ, frontiers, robot_rc, goal_rc, robot_xy_m, goal_xy_m) -> Plan:
+        """No frontier is reachable from the robot through known space and from the goal
+        through unknown space (a cluttered map seen in pieces, say): Naive's plan, the
+        shortest path with unknown space free, or a failure when there is none either."""
+        path_rc, _ = grid_path_cells(grid.optimistic_traversable, grid.passable, robot_rc, goal_rc)
+        if len(path_rc) == 0:
+            return self.failed(frontiers, "no frontier reachable from the robot and the goal")
+        res = grid.resolution_m
+        path_xy = cells_to_path_xy(path_rc, grid.optimistic_traversable, robot_xy_m, goal_xy_m,
+                                   res)  # fmt: skip
+        chosen = first_frontier_on_path(path_rc, occ, frontiers)
+        return Plan(path_xy, np.asarray(goal_xy_m, float)[:2].copy(), chosen, False,
+                    path_cost_m(path_rc, res), frontiers, {},
+                    reason="no frontier reachable from both: the optimistic path")  # fmt: skip
 
     def _path_through(self, grid, occ, frontiers, chosen, robot_rc, goal_rc) -> np.ndarray:
         """Shortest path to the goal entering unknown space only through ``chosen``."""

@@ -1,6 +1,8 @@
-"""``python -m lsp_aig_mj.worlds ENV --seed N [--json] [--mjcf OUT.xml] [--png OUT.png]``.
+"""``python -m lsp_aig_mj.worlds ENV --seed N [--param K=V ...] [--json] [--mjcf OUT.xml]
+[--png OUT.png]``.
 
-Generates one map and prints its statistics (a summary line, or with ``--json``
+Generates one map (``--param`` sets the world's parameters, e.g. ``map_file``'s
+``--param map=PATH``) and prints its statistics (a summary line, or with ``--json``
 one JSON object on the last line); optionally writes its MuJoCo arena as MJCF
 and a picture. Bad input is one ``error: ...`` line on stderr and exit code 2;
 outputs are written to a temporary file beside the target and renamed, so a
@@ -18,7 +20,7 @@ from collections.abc import Callable
 from typing import BinaryIO
 
 from lsp_aig_mj.files import write_atomic
-from lsp_aig_mj.worlds import ENVIRONMENTS, World, WorldGenerationError, generate
+from lsp_aig_mj.worlds import WORLDS, World, WorldGenerationError, generate
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,10 +52,12 @@ def _seed(text: str) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(
         prog="python -m lsp_aig_mj.worlds",
-        description="Generate one procedural office map; print its statistics.",
+        description="Generate one map of a registered world; print its statistics.",
     )
-    p.add_argument("env", choices=ENVIRONMENTS, help="environment")
+    p.add_argument("env", choices=tuple(WORLDS), help="environment")
     p.add_argument("--seed", type=_seed, default=0, help="non-negative integer (default 0)")
+    p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a world parameter (a YAML value), e.g. map=office.yaml")  # fmt: skip
     p.add_argument("--json", action="store_true", help="print one JSON object on the last line")
     p.add_argument("--mjcf", metavar="OUT.xml", help="write the MuJoCo arena as MJCF")
     p.add_argument("--png", metavar="OUT.png", help="draw the map")
@@ -83,7 +87,9 @@ def _write_atomic(flag: str, path: str, write: Callable[[BinaryIO], None]) -> No
 
 def stats(world: World, geoms: dict[str, int] | None) -> dict:
     """The JSON statistics of a world (``geoms`` from the sim layer)."""
-    keep = ("goal_side", "goal_class", "cue_side", "map_room_end", "shortest_path_cells")
+    keep = ("goal_side", "goal_class", "cue_side", "map_room_end", "shortest_path_cells", "map",
+            "map_resolution_m", "map_origin", "map_start_xy_m", "map_goal_xy_m",
+            "dropped_floor_cells")  # fmt: skip
     return {
         "env": world.env,
         "seed": world.seed,
@@ -106,7 +112,8 @@ def summary_line(world: World) -> str:
     rows, cols = world.shape_cells
     return (
         f"{world.env} seed {world.seed}: {rows}x{cols} cells, start {world.start_xy_m} m, "
-        f"goal {world.goal_xy_m} m, shortest path {world.info['shortest_path_m']:.1f} m; {counts}"
+        f"goal {world.goal_xy_m} m, shortest path {world.info['shortest_path_m']:.1f} m"
+        + (f"; {counts}" if counts else "")
     )
 
 
@@ -145,14 +152,32 @@ def draw_png(world: World, fh: BinaryIO) -> None:
     plt.close(fig)
 
 
+def _params(items: list[str]) -> dict:
+    import yaml
+
+    params = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        if not sep or not key.strip():
+            raise _UsageError(f"argument --param: {item!r}: expected KEY=VALUE")
+        try:
+            params[key.strip()] = yaml.safe_load(raw)
+        except yaml.YAMLError:
+            raise _UsageError(f"argument --param: {item!r}: the value is not YAML") from None
+    return params
+
+
 def run(args: argparse.Namespace) -> None:
     for flag, path in (("--mjcf", args.mjcf), ("--png", args.png)):
         if path:
             _check_writable(flag, path)
+    params = _params(args.param)
     try:
-        world = generate(args.env, args.seed)
+        world = generate(args.env, args.seed, **params)
     except WorldGenerationError as err:
-        raise _UsageError(f"argument --seed: {err}") from None
+        raise _UsageError(f"argument --{'param' if params else 'seed'}: {err}") from None
+    except ValueError as err:
+        raise _UsageError(f"argument --param: {err}") from None
     if args.mjcf:
         from lsp_aig_mj.sim.arena import world_to_mjcf_xml
 

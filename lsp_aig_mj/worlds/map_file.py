@@ -89,7 +89,7 @@ def given_cell(name: str, xy_m, meta: MapMeta, mg: MapGrid) -> tuple[int, int] |
         return None
     rc = tuple(int(v) for v in grid.xy_to_cell(map_to_world(xy_m, meta)))
     shape = mg.occupancy.shape
-    inner = (PAD_CELLS <= rc[0] < shape[0] - PAD_CELLS) and (PAD_CELLS <= rc[1] < shape[1] - PAD_CELLS)
+    inner = all(PAD_CELLS <= v < n - PAD_CELLS for v, n in zip(rc, shape, strict=True))
     where = f"{meta.yaml_path}: {name} {list(xy_m)}"
     if not inner:
         lo = world_to_map(np.array([PAD_CELLS, PAD_CELLS]) * grid.RESOLUTION_M, meta)

@@ -80,8 +80,8 @@ def _image_path(path: Path, doc: dict, key: str) -> Path:
         return path.parent / image
     if not image.is_file():
         beside = path.parent / image.name
-        hint = (f"; {beside} exists: write '{key}: {image.name}'" if beside.is_file()
-                else f"; put the image beside the YAML and write '{key}: {image.name}'")  # fmt: skip
+        todo = f"write '{key}: {image.name}'"
+        hint = f"; {beside} exists: {todo}" if beside.is_file() else f"; copy it beside, {todo}"
         raise MapFileError(f"{path}: {key}: no such file {image} (an absolute path{hint})")
     return image
 
@@ -101,8 +101,10 @@ def read_map_yaml(path: str | Path) -> MapMeta:
     if resolution <= 0:
         raise MapFileError(f"{path}: resolution: must be > 0 m per pixel, got {resolution}")
     origin = doc.get("origin")
-    if (not isinstance(origin, list) or len(origin) != 3
-            or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in origin)):  # fmt: skip
+    numbers = isinstance(origin, list) and all(
+        isinstance(v, int | float) and not isinstance(v, bool) for v in origin
+    )
+    if not numbers or len(origin) != 3:
         raise MapFileError(f"{path}: origin: expected [x, y, yaw] (three numbers), got {origin!r}")
     occupied, free = _number(path, doc, "occupied_thresh"), _number(path, doc, "free_thresh")
     if not 0.0 <= free < occupied <= 1.0:

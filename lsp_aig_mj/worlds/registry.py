@@ -95,6 +95,8 @@ def _model_error(env: str, kind: WorldKind, err: ValidationError) -> str:
     if e["type"] == "extra_forbidden":
         known = ", ".join(kind.params_model.model_fields)
         return f"unknown {env} parameter(s) [{field!r}] (known: {known})"
+    if e["type"] == "missing":
+        return f"{field}: required (see the {env} world's parameters)"
     return f"{field}: {e['msg'].removeprefix('Value error, ')}"
 
 
