@@ -91,8 +91,11 @@ def test_shipped_scenarios_validate(path: Path):
     sc = load_scenario(path)
     assert isinstance(sc, Scenario)
     assert sc.name == path.stem
-    assert sc.environment.name == path.stem.split("_")[0]
-    assert sc.planner.name in ("naive", "lsp_gnn", "lsp_aig")
+    # A scenario is named after its world (parallel_blocked: parallel), the longest that fits.
+    from lsp_aig_mj.worlds import WORLDS
+
+    assert sc.environment.name == max((w for w in WORLDS if path.stem.startswith(w)), key=len)
+    assert sc.planner.name in PLANNERS
     for key in PLANNERS[sc.planner.name].required_models:
         assert Path(sc.planner.models[key]).is_file(), "the main job runs on shipped models"
     assert not sc.render.enabled  # the main job must not need a GL context
@@ -112,7 +115,8 @@ def test_shipped_scenarios_validate(path: Path):
 
 
 def test_shipped_scenarios_are_all_there():
-    assert {p.stem for p in SCENARIOS} >= {"jint", "ring", "parallel", "parallel_blocked"}
+    assert {p.stem for p in SCENARIOS} >= {"jint", "ring", "parallel", "parallel_blocked",
+                                           "map_file"}  # fmt: skip
 
 
 @pytest.mark.parametrize(

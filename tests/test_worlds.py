@@ -17,6 +17,7 @@ from lsp_aig_mj.worlds import (
     DEFAULT_INFLATION_M,
     ENVIRONMENTS,
     ROOM_KINDS,
+    WORLDS,
     World,
     WorldGenerationError,
     generate,
@@ -25,13 +26,16 @@ from lsp_aig_mj.worlds.checks import LIDAR_RANGE_M, visible
 
 SEEDS = range(50)
 """The property sweeps generate 50 worlds per environment: marked e2e with the CLI runs."""
+GENERATED = tuple(name for name, kind in WORLDS.items() if not kind.required_params)
+"""The procedural worlds (built from a seed alone): every property sweep below runs on each."""
 SHAPES = {"jint": (100, 110), "ring": (140, 190), "parallel": (200, 210)}
+"""The sizes the paper gives (a world not named here only keeps one size over its seeds)."""
 REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def worlds() -> dict[str, list[World]]:
-    return {env: [generate(env, s) for s in SEEDS] for env in ENVIRONMENTS}
+    return {env: [generate(env, s) for s in SEEDS] for env in GENERATED}
 
 
 def _trav(world: World) -> np.ndarray:
@@ -53,7 +57,9 @@ def _cue_seen(world: World) -> bool:
 
 
 def test_registry() -> None:
-    assert ENVIRONMENTS == ("jint", "ring", "parallel")
+    assert ENVIRONMENTS == tuple(WORLDS)
+    assert set(ENVIRONMENTS) >= {"jint", "ring", "parallel", "map_file"}
+    assert set(GENERATED) >= {"jint", "ring", "parallel"} and "map_file" not in GENERATED
     with pytest.raises(ValueError, match="unknown environment"):
         generate("maze", 0)
     for bad in (-1, 1.5, True, "3"):
@@ -69,10 +75,11 @@ def test_impossible_parameters_raise_generation_error() -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("env", ENVIRONMENTS)
+@pytest.mark.parametrize("env", GENERATED)
 def test_grids_are_walled_and_classes_consistent(worlds, env) -> None:
     for w in worlds[env]:
-        assert w.env == env and w.shape_cells == SHAPES[env] and w.resolution_m == 0.4
+        shape = SHAPES.get(env, worlds[env][0].shape_cells)
+        assert w.env == env and w.shape_cells == shape and w.resolution_m == 0.4
         assert w.occupancy.dtype == bool and w.semantic.dtype == np.uint8
         occ = w.occupancy
         assert occ[0].all() and occ[-1].all() and occ[:, 0].all() and occ[:, -1].all()
@@ -81,7 +88,7 @@ def test_grids_are_walled_and_classes_consistent(worlds, env) -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("env", ENVIRONMENTS)
+@pytest.mark.parametrize("env", GENERATED)
 def test_rooms_are_floor_of_their_class_and_reachable(worlds, env) -> None:
     for w in worlds[env]:
         reach = np.isfinite(grid.distance_field_cells(_trav(w), np.array([w.start_rc])))
@@ -100,7 +107,7 @@ def test_rooms_are_floor_of_their_class_and_reachable(worlds, env) -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("env", ENVIRONMENTS)
+@pytest.mark.parametrize("env", GENERATED)
 def test_start_and_goal_free_and_reachable(worlds, env) -> None:
     for w in worlds[env]:
         trav = _trav(w)
@@ -117,7 +124,7 @@ def test_start_and_goal_free_and_reachable(worlds, env) -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("env", ENVIRONMENTS)
+@pytest.mark.parametrize("env", GENERATED)
 def test_deterministic_per_seed_and_varied_across_seeds(worlds, env) -> None:
     for seed in (0, 7, 49):
         a, b = worlds[env][seed], generate(env, seed)
@@ -134,7 +141,7 @@ def test_deterministic_per_seed_and_varied_across_seeds(worlds, env) -> None:
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("env", ENVIRONMENTS)
+@pytest.mark.parametrize("env", GENERATED)
 def test_doors_are_open_and_robot_wide(worlds, env) -> None:
     for w in worlds[env]:
         for r0, c0, r1, c1 in w.info["doors"]:

@@ -122,13 +122,14 @@ def read_map_yaml(path: str | Path) -> MapMeta:
                    float(origin[2]), occupied, free, bool(negate), mode, labels)  # fmt: skip
 
 
-def read_image(path: Path, what: str = "image") -> tuple[np.ndarray, np.ndarray | None, bool]:
+def read_image(path: Path, where: str = "") -> tuple[np.ndarray, np.ndarray | None, bool]:
     """``(pixels, alpha, colour)`` of an image file, top row first: ``pixels`` uint8,
-    ``(h, w)`` or ``(h, w, 3)`` for colour; ``alpha`` uint8 ``(h, w)`` or None."""
+    ``(h, w)`` or ``(h, w, 3)`` for colour; ``alpha`` uint8 ``(h, w)`` or None. ``where``
+    (the YAML and key naming the file) starts the error lines."""
     from PIL import Image, UnidentifiedImageError
 
     if not path.is_file():
-        raise MapFileError(f"{path}: no such {what} file (named by the map YAML)")
+        raise MapFileError(f"{where}no such file {path}")
     Image.MAX_IMAGE_PIXELS = MAX_IMAGE_PIXELS
     try:
         with warnings.catch_warnings():
@@ -138,7 +139,8 @@ def read_image(path: Path, what: str = "image") -> tuple[np.ndarray, np.ndarray 
                 return _pixels(im)
     except (UnidentifiedImageError, Image.DecompressionBombError, OSError, ValueError,
             SyntaxError):  # fmt: skip
-        raise MapFileError(f"{path}: not an image PIL can read (a map is a PGM or PNG)") from None
+        raise MapFileError(f"{where}{path} is not an image PIL can read (a map is a PGM or PNG)"
+                           ) from None
 
 
 def _pixels(im) -> tuple[np.ndarray, np.ndarray | None, bool]:
@@ -210,17 +212,17 @@ def label_classes(pixels: np.ndarray) -> np.ndarray:
 def read_map(path: str | Path) -> MapPixels:
     """The map YAML at ``path`` and its image(s) as per-pixel values (y up)."""
     meta = read_map_yaml(path)
-    pixels, alpha, _ = read_image(meta.image_path)
+    pixels, alpha, _ = read_image(meta.image_path, f"{meta.yaml_path}: image: ")
     if min(pixels.shape[:2]) < 2:
-        raise MapFileError(f"{meta.image_path}: {pixels.shape[1]}x{pixels.shape[0]} pixels "
-                           "is not a map (at least 2x2)")  # fmt: skip
+        raise MapFileError(f"{meta.yaml_path}: image: {meta.image_path} has "
+                           f"{pixels.shape[1]}x{pixels.shape[0]} pixels: not a map")  # fmt: skip
     values = occupancy_values(grey_of(pixels), alpha, meta)[::-1]
     labels = None
     if meta.labels_path is not None:
-        lab, _, _ = read_image(meta.labels_path, "label image")
+        lab, _, _ = read_image(meta.labels_path, f"{meta.yaml_path}: labels: ")
         if lab.shape[:2] != pixels.shape[:2]:
             raise MapFileError(
-                f"{meta.labels_path}: labels: {lab.shape[1]}x{lab.shape[0]} pixels, but the map "
+                f"{meta.yaml_path}: labels: {lab.shape[1]}x{lab.shape[0]} pixels, but the map "
                 f"image is {pixels.shape[1]}x{pixels.shape[0]}; draw it at the map's size"
             )
         labels = label_classes(lab)[::-1]

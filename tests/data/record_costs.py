@@ -21,7 +21,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "tests" / "data" / "recorded_costs.json"
-SCENARIOS = ("jint", "ring", "parallel", "parallel_near_goal", "parallel_blocked")
+SCENARIOS = tuple(sorted(p.stem for p in (ROOT / "scenarios").glob("*.yaml")))
+"""Every shipped scenario (``scenarios/*.yaml``): a new one needs no edit here."""
 SEEDS = range(5)
 MODES = ("kinematic", "physics")
 
