@@ -24,6 +24,8 @@ def build_parser() -> OneLineParser:
     p_sim.add_argument("--seed", type=int, default=0)
     p_sim.add_argument("--sim-seconds", type=float, default=20.0)
     p_sim.add_argument("--repeats", type=int, default=5)
+    p_sim.add_argument("--baseline", metavar="SCENARIO",
+                       help="also time SCENARIO (no --set), in turn; give the ratios")  # fmt: skip
     p_plan = sub.add_parser("planner", help="replan latency and trial speed per planner")
     p_plan.add_argument("--scenario", default="scenarios/parallel.yaml")
     p_plan.add_argument("--planners", default="naive")
@@ -50,8 +52,11 @@ def build_parser() -> OneLineParser:
 
 
 def _sim(scenario: Scenario, args: argparse.Namespace) -> dict:
-    from lsp_aig_mj.bench.sim_bench import bench_sim
+    from lsp_aig_mj.bench.sim_bench import bench_sim, bench_sim_against
 
+    if args.baseline:
+        return bench_sim_against(scenario, load_scenario(args.baseline), args.seed,
+                                 args.sim_seconds, args.repeats)  # fmt: skip
     return bench_sim(scenario, args.seed, args.sim_seconds, args.repeats)
 
 
@@ -113,6 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         scenario = load_scenario(args.scenario, args.overrides)
+        if getattr(args, "baseline", None):
+            load_scenario(args.baseline)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

@@ -7,6 +7,9 @@
   mapping + command handling at the scenario rates, no planning.
 * ``loop_over_floor``: the ratio; ``rtf``: simulated seconds per wall second of
   the loop. Each figure is the median of ``repeats`` interleaved repetitions.
+
+:func:`bench_sim_against` times two scenarios (a map world against
+``scenarios/parallel.yaml``, say) one repetition each in turn, and gives the ratios.
 """
 
 from __future__ import annotations
@@ -112,3 +115,24 @@ def bench_sim(
         "lidar_ms": 1e3 * float(np.median(timings["lidar"])),
         "map_update_ms": 1e3 * float(np.median(timings["map"])),
     }
+
+
+def bench_sim_against(
+    scenario: Scenario, baseline: Scenario, seed: int = 0, sim_seconds: float = 20.0,
+    repeats: int = 5,
+) -> dict:
+    """:func:`bench_sim` of ``scenario`` and of ``baseline``, one repetition of each in turn
+    (the host's speed drifts), medians per figure and ``scenario`` over ``baseline``."""
+    runs: dict[str, list[dict]] = {"scenario": [], "baseline": []}
+    for _ in range(repeats):
+        runs["scenario"].append(bench_sim(scenario, seed, sim_seconds, 1))
+        runs["baseline"].append(bench_sim(baseline, seed, sim_seconds, 1))
+    out = {}
+    for key, figures in runs.items():
+        first = figures[0]
+        out[key] = {k: (float(np.median([f[k] for f in figures])) if isinstance(v, float) else v)
+                    for k, v in first.items()}  # fmt: skip
+        out[key]["repeats"] = repeats
+    ratio = {k: out["scenario"][k] / out["baseline"][k]
+             for k in ("raw_steps_per_s", "loop_steps_per_s", "rtf")}  # fmt: skip
+    return {**out, "scenario_over_baseline": ratio}
