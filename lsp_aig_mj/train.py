@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from lsp_aig_mj.cli import OneLineParser
 
@@ -26,7 +26,8 @@ if TYPE_CHECKING:
 class TrainConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
-    environment: Literal["jint", "ring", "parallel"]
+    environment: str
+    """A registered world (``lsp_aig_mj.worlds.WORLDS``): the one the data came from."""
     kind: Literal["lsp", "voi"] = "lsp"
     data: str
     out: str
@@ -42,6 +43,15 @@ class TrainConfig(BaseModel):
     layers: int = Field(4, gt=0)
     heads: int = Field(2, gt=0)
     vi_loss: Literal["l1", "l2"] = "l1"  # kind voi: l1 fits the median V_I, l2 the mean
+
+    @field_validator("environment")
+    @classmethod
+    def _known_world(cls, name: str) -> str:
+        from lsp_aig_mj.worlds import WORLDS
+
+        if name not in WORLDS:
+            raise ValueError(f"unknown environment {name!r} (choose from {', '.join(WORLDS)})")
+        return name
 
 
 def git_commit() -> str:
