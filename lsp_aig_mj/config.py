@@ -23,9 +23,10 @@ class _Strict(BaseModel):
 
 class EnvironmentConfig(_Strict):
     name: str
-    """A registered world (``lsp_aig_mj.worlds.WORLDS``: jint, ring, parallel)."""
-    params: dict[str, float | int | str | bool] = Field(default_factory=dict)
-    """Keyword parameters of the world generator (``worlds.generate``), checked here."""
+    """A registered world (``lsp_aig_mj.worlds.WORLDS``: jint, ring, parallel, map_file)."""
+    params: dict[str, float | int | str | bool | list[float]] = Field(default_factory=dict)
+    """Keyword parameters of the world generator (``worlds.generate``), checked here (by the
+    world's parameter model where it has one)."""
 
     @field_validator("name")
     @classmethod
@@ -270,7 +271,7 @@ def resolve_relative_paths(data: dict, base: Path) -> dict:
 def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scenario:
     """Read, override and validate a scenario file; raises :class:`ConfigError`.
 
-    Model paths in the file are relative to its folder, so a scenario works from any
+    Model and map paths in the file are relative to its folder, so a scenario works from any
     working directory; paths given in ``overrides`` are relative to the working one."""
     path = Path(path)
     try:
@@ -286,6 +287,23 @@ def load_scenario(path: str | Path, overrides: list[str] | None = None) -> Scena
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
     data = resolve_relative_paths(data, path.parent)
+    resolve_world_paths(data, path.parent)
     if overrides:
         data = apply_overrides(data, overrides)
     return scenario_from_dict(data, str(path))
+
+
+def resolve_world_paths(data: dict, folder: Path) -> None:
+    """Make the relative file parameters of the scenario file's world (its
+    ``PathParam`` fields, e.g. ``map_file``'s ``map``) relative to ``folder``, the file's
+    own; ``--set`` values, applied after, stay relative to the working directory."""
+    from lsp_aig_mj.worlds import WORLDS
+
+    env = data.get("environment")
+    if not isinstance(env, dict) or env.get("name") not in WORLDS:
+        return
+    params = env.get("params")
+    for key in WORLDS[env["name"]].path_params if isinstance(params, dict) else ():
+        value = params.get(key)
+        if isinstance(value, str) and value and not Path(value).expanduser().is_absolute():
+            params[key] = os.path.normpath(folder / value)
