@@ -93,7 +93,7 @@ def _attach(free, vert_rc, sub_rc):
     vertex = np.full(n_sub, -1, np.int64)
     dist = np.full(n_sub, np.inf)
     is_end = np.zeros(rows * cols, np.uint8)
-    ends = 0
+    ends = np.int64(0)  # typed, not a literal: _dijkstra compiles once, not per literal
     for i in range(n_sub):
         for m in range(1, 9):
             rr, cc = sub_rc[i, 0] + _NB_R[m], sub_rc[i, 1] + _NB_C[m]
@@ -126,7 +126,7 @@ def _attach(free, vert_rc, sub_rc):
     for v in range(starts.shape[0]):
         flat_pass[starts[v]] = 1
         vertex_of[starts[v]] = v
-    cap = 1024
+    cap = np.int64(1024)
     while True:
         cum = np.full(passable.shape, np.inf)
         trace = np.full(passable.shape, NOT_REACHED, np.int8)

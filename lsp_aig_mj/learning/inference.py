@@ -201,8 +201,9 @@ def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, at
         ctx = np.zeros(hidden, np.float32)
         if context:
             mean = np.zeros((1, hidden), np.float32)
-            for i in range(n):
-                mean[0] += h[i]
+            for i in range(n):  # elementwise: a row-slice update compiles a shape check
+                for q in range(hidden):
+                    mean[0, q] += h[i, q]
             mean /= np.float32(n)
             ctx = _linear(mean, ctx_w[layer], ctx_b[layer])[0]
         for i in targets:

@@ -172,7 +172,7 @@ def _skeleton_pixels(skel):
             d2 = dr * dr + dc * dc
             if d2 < best[k]:
                 best[k] = d2
-                cluster_rc[k] = pix[p]
+                cluster_rc[k, 0], cluster_rc[k, 1] = pix[p, 0], pix[p, 1]
     offset = np.zeros(n)
     for p in range(n):
         k = cluster[p]
@@ -198,9 +198,10 @@ def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
     n_clusters = cluster_rc.shape[0]
     cap_v = n_clusters + n_pix + 1  # vertices: the clusters', then at most one per pixel
     vertices = np.empty((cap_v, 2), np.int64)
-    vertices[:n_clusters] = cluster_rc
     cluster_vertex = np.empty(cap_v, np.int64)
-    cluster_vertex[:n_clusters] = np.arange(n_clusters)
+    for k in range(n_clusters):  # elementwise: an array-to-slice copy compiles a shape check
+        vertices[k, 0], vertices[k, 1] = cluster_rc[k, 0], cluster_rc[k, 1]
+        cluster_vertex[k] = k
     counts = np.array([n_clusters, n_clusters, 0])  # vertices, clusters, edges
     cap_e = 10 * n_pix + 16  # a branch of i interior pixels adds at most i + 1 edges
     eu = np.empty(cap_e, np.int64)
@@ -242,7 +243,7 @@ def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
         counts[1] += 1
         cluster[p] = cid
         cluster_vertex[cid] = counts[0]
-        vertices[counts[0]] = pix[p]
+        vertices[counts[0], 0], vertices[counts[0], 1] = pix[p, 0], pix[p, 1]
         counts[0] += 1
         q = -1
         for j in range(8):
@@ -311,7 +312,7 @@ def _add_branch(pix, path, c0, c1, offset, spacing, min_interior, vertices, clus
     prev_vertex, prev_s = cluster_vertex[c0], 0.0
     for i in _cut_indices(arc, total, k):
         vertex = counts[0]
-        vertices[vertex] = pix[path[i]]
+        vertices[vertex, 0], vertices[vertex, 1] = pix[path[i], 0], pix[path[i], 1]
         counts[0] += 1
         _edge(eu, ev, ew, counts, prev_vertex, vertex, arc[i] - prev_s)
         prev_vertex, prev_s = vertex, arc[i]

@@ -140,7 +140,8 @@ def _fresh(flat, lut, removed_at, counts, cols):
         any_removed = False
         for k in range(2):
             size = count[k]
-            batch[:size] = todo[k, :size]
+            for i in range(size):  # not a slice copy: that compiles numba's shape-error text
+                batch[i] = todo[k, i]
             count[k] = 0
             n = 0
             for i in range(size):
