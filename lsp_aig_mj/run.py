@@ -121,7 +121,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 
 def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
-    """Everything that can be refused before any simulation starts."""
+    """Everything that can be refused before any simulation starts, the quick checks first."""
     from lsp_aig_mj.config import load_scenario
 
     overrides = list(args.overrides)
@@ -134,12 +134,9 @@ def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
     if args.realtime:
         overrides.append("logging.realtime=true")
     scenario = load_scenario(args.scenario, overrides)
-    check_planner(scenario, str(args.scenario))
-    planner = scenario.planner.name
     seeds = args.seed if args.seed else list(scenario.seeds.run)
     if any(s < 0 for s in seeds):
         raise ConfigError("--seed: seeds must be >= 0")
-    check_worlds(scenario, seeds, str(args.scenario))
     out = Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -152,7 +149,10 @@ def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:
         check_port_free(scenario.logging.live_port, str(args.scenario))
     if scenario.render.enabled:
         check_render_backend(scenario.render.backend, str(args.scenario))
-    return scenario, planner, seeds, out
+    # The slow checks last (torch loads the models; every seed's world is built).
+    check_planner(scenario, str(args.scenario))
+    check_worlds(scenario, seeds, str(args.scenario))
+    return scenario, scenario.planner.name, seeds, out
 
 
 def check_worlds(scenario: Scenario, seeds: list[int], source: str) -> None:

@@ -13,11 +13,14 @@ them before the first trial. A warm cache costs nothing here.
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
 import time
 from collections.abc import Callable
+from importlib.metadata import version
+from pathlib import Path
 
 import numpy as np
 
@@ -38,7 +41,9 @@ KERNEL_MODULES = (
 
 def load_planning_kernels() -> None:
     """Fields (repairs included), searches, path shortcutting, components, frontier
-    distances and the LSP search over frontier orderings, on tiny grids."""
+    distances, the LSP search over frontier orderings and the networks' compiled forward
+    pass, on tiny inputs."""
+    from lsp_aig_mj.learning.inference import load_kernel
     from lsp_aig_mj.planning.base import simplify_path_cells
     from lsp_aig_mj.planning.distances import (
         component_of,
@@ -62,15 +67,15 @@ def load_planning_kernels() -> None:
     pm, frontiers = _corridor()
     frontier_pairwise_distances_cells(make_planning_grid(pm.occupancy, 0.4, 0.0), frontiers)
     best_ordering(*random_instance(3, np.random.default_rng(0)))
+    load_kernel()
 
 
-def load_learning_kernels() -> None:
+def load_graph_kernels() -> None:
     """A graph's thinning (fresh and replayed), skeleton, subgoal attachment and node
-    classes, and the networks' compiled forward pass, on tiny inputs: the steps of
-    ``build_graph`` that run no planning kernel, so the two parts share no work."""
+    classes, on a tiny map: the steps of ``build_graph`` that run no planning kernel, so
+    the two parts share no work."""
     from lsp_aig_mj.grid import FREE, OCCUPIED
     from lsp_aig_mj.learning.graph_edges import attach_subgoals
-    from lsp_aig_mj.learning.inference import load_kernel
     from lsp_aig_mj.learning.node_features import node_classes
     from lsp_aig_mj.learning.skeleton import skeleton_graph, skeleton_mask
 
@@ -81,7 +86,6 @@ def load_learning_kernels() -> None:
     sub_rc = np.array([f.subgoal_rc for f in frontiers], dtype=np.int64).reshape(-1, 2)
     attach_subgoals(pm.occupancy == FREE, vert_rc, sub_rc)
     node_classes(pm, np.concatenate([vert_rc, sub_rc]), len(vert_rc), 2)
-    load_kernel()
 
 
 def _corridor():
@@ -100,7 +104,7 @@ def _corridor():
 
 PARTS: dict[str, Callable[[], None]] = {
     "planning": load_planning_kernels,
-    "learning": load_learning_kernels,
+    "graph": load_graph_kernels,
 }
 """Halves of the kernels that compile in about the same time, one per child process."""
 
@@ -109,6 +113,7 @@ def load_kernels() -> None:
     """Load (or compile, in this process) every kernel a replan runs."""
     for load in PARTS.values():
         load()
+    write_stamp()
 
 
 def missing_kernels() -> list[str]:
@@ -141,14 +146,18 @@ class Compilation:
 
     def __init__(self, procs: list[subprocess.Popen]) -> None:
         self.procs = procs
-        self.started_s = time.perf_counter()
 
-    def wait(self) -> float:
-        """Block until every part is compiled; the seconds waited. A part that failed is
-        left to compile on first use."""
+    def wait(self, announce: Callable[[str], None] | None = None) -> float:
+        """Block until every part is compiled, telling ``announce`` (default: a line on
+        stderr) once if it has to wait; the seconds waited. When every part succeeded the
+        stamp is written; a part that failed is left to compile on first use."""
         t0 = time.perf_counter()
-        for proc in self.procs:
-            proc.wait()
+        if any(proc.poll() is None for proc in self.procs):
+            say = announce or (lambda line: print(line, file=sys.stderr, flush=True))
+            say("compiling kernels, once per machine (about 20 s)")
+        codes = [proc.wait() for proc in self.procs]
+        if all(code == 0 for code in codes):
+            write_stamp()
         return time.perf_counter() - t0
 
     def stop(self) -> None:
@@ -159,14 +168,10 @@ class Compilation:
                 proc.wait()
 
 
-def start(announce: Callable[[str], None] | None = None) -> Compilation | None:
-    """Start compiling in the background when a kernel is missing from the cache; None
-    when all are there. ``announce`` (default: a line on stderr) is told once."""
-    missing = missing_kernels()
-    if not missing:
+def start() -> Compilation | None:
+    """Start compiling in the background unless the stamp says every kernel is cached."""
+    if stamp_matches():
         return None
-    say = announce or (lambda line: print(line, file=sys.stderr, flush=True))
-    say(f"compiling kernels, once per machine ({len(missing)} to build, about 20 s)")
     env = {**os.environ, "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
     procs = [
         subprocess.Popen(
@@ -194,6 +199,49 @@ def ensure() -> None:
         compiling.stop()
 
 
+# --- the stamp: what the last complete compile was made from ---------------------------
+
+PACKAGE = Path(__file__).resolve().parent
+
+
+def stamp_path() -> Path:
+    """Beside numba's in-tree cache of the package (``__pycache__``)."""
+    return PACKAGE / "__pycache__" / "kernels-stamp.json"
+
+
+def current_stamp() -> dict:
+    """What a cache made now would be made from, read without importing any kernel."""
+    sources = {}
+    for name in KERNEL_MODULES:
+        st = (PACKAGE.parent / (name.replace(".", "/") + ".py")).stat()
+        sources[name] = [st.st_mtime_ns, st.st_size]
+    return {
+        "numba": version("numba"),
+        "python": sys.version,
+        "cache_dir": os.environ.get("NUMBA_CACHE_DIR", ""),
+        "sources": sources,
+    }
+
+
+def stamp_matches() -> bool:
+    try:
+        return json.loads(stamp_path().read_text()) == current_stamp()
+    except (OSError, ValueError):
+        return False
+
+
+def write_stamp() -> None:
+    """Record the current stamp (atomically; a read-only install keeps none)."""
+    path = stamp_path()
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(exist_ok=True)
+        tmp.write_text(json.dumps(current_stamp()))
+        os.replace(tmp, path)
+    except OSError:
+        tmp.unlink(missing_ok=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parts = list(sys.argv[1:] if argv is None else argv) or list(PARTS)
     unknown = [p for p in parts if p not in PARTS]
@@ -202,6 +250,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     for part in parts:
         PARTS[part]()
+    if parts == list(PARTS):
+        write_stamp()
     return 0
 
 
