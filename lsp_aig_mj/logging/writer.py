@@ -15,7 +15,9 @@ process. The file is complete once closed; chunks are also flushed every
 ``flush_every_s`` sim seconds, so a killed process leaves a readable prefix.
 With ``live_port`` the same context also feeds foxglove-sdk's WebSocket server on
 127.0.0.1 (Foxglove: Open connection -> ``ws://localhost:<port>``), so a viewer
-sees the same topics and schemas while the trial runs.
+sees the same topics and schemas while the trial runs. It is reached through
+:class:`lsp_aig_mj.logging.live.LiveServer`, which also accepts clients that offer
+only the older subprotocol name ``foxglove.websocket.v1`` (``@foxglove/ws-protocol``).
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ from foxglove.mcap import MCAPWriteOptions
 from lsp_aig_mj.logging import conventions as cv
 from lsp_aig_mj.logging import messages as msgs
 from lsp_aig_mj.logging.conventions import map_to_rgba, metadata_strings, seconds_to_ns
+from lsp_aig_mj.logging.live import LiveServer
 
 LIVE_HOST = "127.0.0.1"
 """The live view listens on loopback only."""
@@ -67,16 +70,19 @@ class RunLogger:
         self.flush_every_s = float(flush_every_s)
         self._closed = True
         self._ctx = ctx = foxglove.Context()
-        self._server = None
+        self._server: LiveServer | None = None
         if live_port is not None:
-            self._server = foxglove.start_server(
-                name="lsp_aig_mj", host=LIVE_HOST, port=int(live_port), context=ctx
-            )
+            self._server = LiveServer(ctx, name="lsp_aig_mj", host=LIVE_HOST, port=int(live_port))
         # Single-threaded zstd: trials run one per worker process, each pinned to one thread.
         options = MCAPWriteOptions(compression_threads=0)
-        self._writer = foxglove.open_mcap(
-            self.path, allow_overwrite=overwrite, context=ctx, writer_options=options
-        )
+        try:
+            self._writer = foxglove.open_mcap(
+                self.path, allow_overwrite=overwrite, context=ctx, writer_options=options
+            )
+        except BaseException:
+            if self._server is not None:  # e.g. the file exists: leave no server running
+                self._server.stop()
+            raise
         self._closed = False
         self._last_flush_s = 0.0
         self._tf = fch.FrameTransformsChannel(cv.TOPIC_TF, context=ctx)
