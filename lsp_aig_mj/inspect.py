@@ -120,6 +120,7 @@ def render_run(log: RunLog, out: str | Path) -> Path:
     ax.set_aspect("equal")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+    out.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(out, lambda fh: fig.savefig(fh, format="png", bbox_inches="tight"))
     return out
 

@@ -7,9 +7,13 @@ import argparse
 import json
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 from lsp_aig_mj.cli import OneLineParser, run_command
 from lsp_aig_mj.config import ConfigError, Scenario, load_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+"""The checkout's shipped scenarios: the defaults, found from any working directory."""
 
 
 def _seed_list(text: str) -> list[int]:
@@ -20,18 +24,18 @@ def build_parser() -> OneLineParser:
     parser = OneLineParser(prog="python -m lsp_aig_mj.bench", description=__doc__)
     sub = parser.add_subparsers(dest="what", required=True)
     p_sim = sub.add_parser("sim", help="physics + lidar + mapping loop against MuJoCo's own cost")
-    p_sim.add_argument("--scenario", default="scenarios/parallel.yaml")
+    p_sim.add_argument("--scenario", default=str(SCENARIOS / "parallel.yaml"))
     p_sim.add_argument("--seed", type=int, default=0)
     p_sim.add_argument("--sim-seconds", type=float, default=20.0)
     p_sim.add_argument("--repeats", type=int, default=5)
     p_sim.add_argument("--baseline", metavar="SCENARIO",
                        help="also time SCENARIO (no --set), in turn; give the ratios")  # fmt: skip
     p_plan = sub.add_parser("planner", help="replan latency and trial speed per planner")
-    p_plan.add_argument("--scenario", default="scenarios/parallel.yaml")
+    p_plan.add_argument("--scenario", default=str(SCENARIOS / "parallel.yaml"))
     p_plan.add_argument("--planners", default="naive")
     p_plan.add_argument("--seeds", default="0", help="comma-separated seeds")
     p_data = sub.add_parser("datagen", help="labelled graphs/s per worker, per labels and mode")
-    p_data.add_argument("--scenario", default="scenarios/jint.yaml")
+    p_data.add_argument("--scenario", default=str(SCENARIOS / "jint.yaml"))
     p_data.add_argument("--seeds", default="0,1", help="comma-separated seeds")
     p_data.add_argument("--labels", default="lsp", help="comma-separated: lsp, voi")
     p_data.add_argument("--modes", default="kinematic,physics",
@@ -41,7 +45,7 @@ def build_parser() -> OneLineParser:
     p_data.add_argument("--against", metavar="DIR",
                         help="also time the source tree DIR (a git worktree), back to back")
     p_eval = sub.add_parser("eval", help="eval throughput: 1 vs 2 workers, Ray vs process pool")
-    p_eval.add_argument("--scenario", default="scenarios/jint.yaml")
+    p_eval.add_argument("--scenario", default=str(SCENARIOS / "jint.yaml"))
     p_eval.add_argument("--planner", default="naive")
     p_eval.add_argument("--trials", type=int, default=8, help="trials per configuration")
     p_eval.add_argument("--sim-seconds", type=float, default=40.0, help="sim time per trial")

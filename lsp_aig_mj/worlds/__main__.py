@@ -66,13 +66,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _check_writable(flag: str, path: str) -> None:
-    """Fail early (before any work) when ``path`` cannot be written."""
+    """Fail early (before any work) when ``path`` cannot be written; make its folder."""
     if os.path.isdir(path):
         raise _UsageError(f"argument {flag}: {path!r} is a directory")
     folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise _UsageError(f"argument {flag}: cannot write {path!r}: no folder {folder!r}")
     try:
+        os.makedirs(folder, exist_ok=True)  # as run's --out: logs/x.png from any directory
         with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-", delete=True):
             pass
     except OSError as err:
