@@ -105,8 +105,8 @@ def wait_for_summary(proc: subprocess.Popen, out: Path, timeout_s: float = 60.0)
         (["--planners", "naive", "--seeds", "10000:10002", "--workers", "0"], "--workers 0"),
         (["--planners", "naive", "--seeds", "10000:10002", "--backend", "dask"], "--backend"),
         (["--planners", "lsp_gnn", "--seeds", "10000:10002"], "planner.models.lsp: required"),
-        (["--planners", "naive", "--seeds", "10000:10002", "--set", "planner.models.lsp=nope.pt"],
-         "planner.models.lsp: no such file"),
+        (["--planners", "naive,lsp_gnn", "--seeds", "10000:10002", "--set",
+          "planner.models.lsp=nope.pt"], "planner.models.lsp: no such file"),  # lsp_gnn reads it
         (["--planners", "naive", "--seeds", "10000:10002", "--address", "auto"], "--address"),
     ],
 )  # fmt: skip
