@@ -252,9 +252,9 @@ def test_blocked_scenario_is_parallel_with_the_labs_start_rule_and_its_models():
     blocked = yaml.safe_load((ROOT / "scenarios" / "parallel_blocked.yaml").read_text())
     assert blocked["name"] == "parallel_blocked"
     assert blocked["environment"] == {"name": "parallel", "params": {"block_margin_cells": 7}}
-    assert blocked["planner"]["models"] == {
-        "lsp": "models/parallel_blocked/lsp_gnn.pt",
-        "voi": "models/parallel_blocked/voi.pt",
+    assert blocked["planner"]["models"] == {  # relative to the scenario's folder
+        "lsp": "../models/parallel_blocked/lsp_gnn.pt",
+        "voi": "../models/parallel_blocked/voi.pt",
     }
     strip = ("name", "environment", "planner", "seeds", "datagen")
     assert {k: v for k, v in blocked.items() if k not in strip} == {
@@ -262,7 +262,7 @@ def test_blocked_scenario_is_parallel_with_the_labs_start_rule_and_its_models():
     }
     # Each labels V_I on as many maps as its own V_I network was trained on.
     for scenario in (base, blocked):
-        card_file = (ROOT / scenario["planner"]["models"]["voi"]).with_suffix(".json")
+        card_file = (ROOT / "scenarios" / scenario["planner"]["models"]["voi"]).with_suffix(".json")
         card = json.loads(card_file.read_text())
         first, last = card["data"]["trial_seeds"]
         assert scenario["datagen"]["voi_maps"] == last - first
