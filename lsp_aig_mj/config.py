@@ -31,11 +31,9 @@ class EnvironmentConfig(_Strict):
     @field_validator("name")
     @classmethod
     def _known_world(cls, name: str) -> str:
-        from lsp_aig_mj.worlds import WORLDS
+        from lsp_aig_mj.worlds import known_world
 
-        if name not in WORLDS:
-            raise ValueError(f"unknown environment {name!r} (choose from {', '.join(WORLDS)})")
-        return name
+        return known_world(name)
 
     @model_validator(mode="after")
     def _check_params(self) -> EnvironmentConfig:

@@ -47,11 +47,9 @@ class TrainConfig(BaseModel):
     @field_validator("environment")
     @classmethod
     def _known_world(cls, name: str) -> str:
-        from lsp_aig_mj.worlds import WORLDS
+        from lsp_aig_mj.worlds import known_world
 
-        if name not in WORLDS:
-            raise ValueError(f"unknown environment {name!r} (choose from {', '.join(WORLDS)})")
-        return name
+        return known_world(name)
 
 
 def git_commit() -> str:

@@ -19,6 +19,7 @@ from lsp_aig_mj.worlds.registry import (
     WorldParams,
     check_params,
     generate,
+    known_world,
     register_world,
 )
 from lsp_aig_mj.worlds.world import (
@@ -64,5 +65,6 @@ __all__ = [
     "PathParam",
     "check_params",
     "generate",
+    "known_world",
     "register_world",
 ]

@@ -100,12 +100,17 @@ def _model_error(env: str, kind: WorldKind, err: ValidationError) -> str:
     return f"{field}: {e['msg'].removeprefix('Value error, ')}"
 
 
+def known_world(env: str) -> str:
+    """``env`` when it is registered; ``ValueError`` naming the choices otherwise."""
+    if env not in WORLDS:
+        raise ValueError(f"unknown environment {env!r} (choose from {', '.join(WORLDS)})")
+    return env
+
+
 def check_params(env: str, params: dict) -> None:
     """Raise ``ValueError`` naming the first unknown or bad parameter of ``env``,
     without building a world (what scenario validation calls)."""
-    if env not in WORLDS:
-        raise ValueError(f"unknown environment {env!r} (choose from {', '.join(WORLDS)})")
-    kind = WORLDS[env]
+    kind = WORLDS[known_world(env)]
     if kind.params_model is not None:
         try:
             kind.params_model.model_validate(params)
