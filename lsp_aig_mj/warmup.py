@@ -205,7 +205,10 @@ PACKAGE = Path(__file__).resolve().parent
 
 
 def stamp_path() -> Path:
-    """Beside numba's in-tree cache of the package (``__pycache__``)."""
+    """Beside numba's cache: ``NUMBA_CACHE_DIR`` when set, else the package's ``__pycache__``."""
+    cache_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if cache_dir:
+        return Path(cache_dir) / "lsp_aig_mj-kernels-stamp.json"
     return PACKAGE / "__pycache__" / "kernels-stamp.json"
 
 
@@ -235,7 +238,7 @@ def write_stamp() -> None:
     path = stamp_path()
     tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     try:
-        path.parent.mkdir(exist_ok=True)
+        path.parent.mkdir(parents=True, exist_ok=True)
         tmp.write_text(json.dumps(current_stamp()))
         os.replace(tmp, path)
     except OSError:

@@ -547,3 +547,23 @@ def test_help_is_plain_text_and_lists_the_planners():
 
     listed = res.stdout.split("planners (--planner")[1]
     assert all(f"  {name} " in listed for name in PLANNERS)
+
+
+def test_a_cold_kernel_cache_compiles_once_and_says_so(tmp_path):
+    """An empty numba cache: the first run says it compiles (in the background, then waits)
+    and leaves every kernel cached with its stamp; the second says nothing of it."""
+    import os
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    argv = [sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--set",
+            "limits.max_sim_time_s=2", "--out", str(tmp_path / "out")]  # fmt: skip
+    first = subprocess.run(argv, capture_output=True, text=True, timeout=600, env=env)
+    second = subprocess.run(argv, capture_output=True, text=True, timeout=600, env=env)
+    assert first.returncode == second.returncode == 1  # the time limit, not an error
+    assert "compiling kernels, once per machine" in first.stderr
+    assert "compiling" not in second.stderr
+    assert (tmp_path / "numba" / "lsp_aig_mj-kernels-stamp.json").is_file()
+    check = "from lsp_aig_mj import warmup; print(warmup.missing_kernels())"
+    res = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, env=env,
+                         timeout=120)  # fmt: skip
+    assert res.stdout.strip() == "[]", res.stderr  # every kernel the warm-up parts cover
