@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,7 @@ from test_config import assert_bad_input, run_cli
 
 from lsp_aig_mj import grid
 from lsp_aig_mj.config import ConfigError, load_scenario
+from lsp_aig_mj.sim import Pose2D, Sim, build_arena
 from lsp_aig_mj.sim.arena import merge_rectangles
 from lsp_aig_mj.worlds import generate
 from lsp_aig_mj.worlds.map_grid import block_counts, cell_pixel_ranges, remove_specks
@@ -139,6 +141,72 @@ def test_merged_boxes_cover_exactly_the_occupied_cells():
             cover[r0:r1, c0:c1] += 1
         assert np.array_equal(cover, mask.astype(int)), trial
         assert len(rects) <= mask.sum()
+
+
+def test_merged_boxes_may_run_over_spare_cells_only():
+    rng = np.random.default_rng(2)
+    for trial in range(40):
+        shape = (int(rng.integers(1, 30)), int(rng.integers(1, 30)))
+        mask = rng.random(shape) < rng.random()
+        spare = ~mask & (rng.random(shape) < rng.random())
+        cover = np.zeros(shape, int)
+        rects = merge_rectangles(mask, spare)
+        for r0, c0, r1, c1 in rects:
+            cover[r0:r1, c0:c1] += 1
+        assert np.array_equal(cover[mask], np.ones(mask.sum(), int)), trial  # once each
+        assert not cover[~mask & ~spare].any(), trial  # nothing else but spare cells
+        assert len(rects) <= len(merge_rectangles(mask)), trial
+    ring = np.ones((20, 30), bool)
+    ring[1:-1, 1:-1] = False
+    assert merge_rectangles(~ring, ring) == [(1, 0, 20, 30)]  # a walled floor: one box
+
+
+def office_without_labels(folder: Path) -> Path:
+    """The office map with its grey image only: every floor cell a hallway."""
+    text = OFFICE.read_text().replace("labels: office_labels.png\n", "")
+    path = folder / "office.yaml"
+    path.write_text(text.replace("image: office.pgm", f"image: {OFFICE.parent / 'office.pgm'}"))
+    return path
+
+
+def scans_at(world, poses) -> list:
+    sim = Sim(world)
+    out = []
+    for pose in poses:
+        sim.teleport(pose)
+        out.append(sim.scan())
+    return out
+
+
+@pytest.mark.parametrize("labelled", [True, False])
+def test_arena_boxes_cover_the_map_and_scans_match_the_cell_by_cell_floor(tmp_path, labelled):
+    path = OFFICE if labelled else office_without_labels(tmp_path)
+    world = generate("map_file", 0, map=str(path))
+    arena = build_arena(world)
+    cover = np.zeros(world.shape_cells, int)
+    for r0, c0, r1, c1 in arena.wall_rects:
+        cover[r0:r1, c0:c1] += 1
+    assert np.array_equal(cover, world.occupancy.astype(int))  # walls: the occupied cells
+    for cls, rects in arena.floor_rects.items():
+        cover = np.zeros(world.shape_cells, int)
+        for r0, c0, r1, c1 in rects:
+            cover[r0:r1, c0:c1] += 1
+        own = ~world.occupancy & (world.semantic == cls)
+        assert (cover[own] == 1).all() and not cover[~own & ~world.occupancy].any()
+    if not labelled:
+        assert len(arena.floor_rects[grid.HALLWAY]) == 1
+    # The floor run under the walls scans as the old floor of one patch per free run.
+    reference = dataclasses.replace(world, floor_under_walls=False)
+    assert len(build_arena(reference).spec.geoms) > len(arena.spec.geoms)
+    rng = np.random.default_rng(0)
+    free = np.argwhere(~world.occupancy)
+    poses = [Pose2D(*(world.cell_centre_xy(free[i]) + rng.uniform(-0.2, 0.2, 2)),
+                    rng.uniform(-np.pi, np.pi)) for i in rng.choice(len(free), 30)]  # fmt: skip
+    for new, old in zip(scans_at(world, poses), scans_at(reference, poses), strict=True):
+        assert np.array_equal(new.ranges_m, old.ranges_m)
+        assert np.array_equal(new.hit_class, old.hit_class)
+        assert np.array_equal(new.floor_class, old.floor_class)
+        assert np.array_equal(new.floor_xy_m, old.floor_xy_m)
 
 
 # --------------------------------------------------------------------------- the world

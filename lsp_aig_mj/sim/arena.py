@@ -8,7 +8,8 @@ group  geoms
 0      ground plane (physics contact only; rays never select it)
 1      walls (collide with the robot; hit by every lidar ray)
 2      floor patches, one colour per semantic class (no contacts; hit by
-       the downward lidar rings)
+       the downward lidar rings); with ``World.floor_under_walls`` they may
+       run under walls (one patch for a floor of one class)
 3      robot (never hit by its own lidar)
 =====  ===================================================================
 """
@@ -29,28 +30,40 @@ WALL_HEIGHT_M = 1.0
 FLOOR_PATCH_HALF_Z_M = 0.001
 
 
-def merge_rectangles(mask: np.ndarray) -> list[tuple[int, int, int, int]]:
-    """Cover ``mask`` exactly with few axis-aligned rectangles ``(row0, col0, row1, col1)``.
+def merge_rectangles(
+    mask: np.ndarray, spare: np.ndarray | None = None
+) -> list[tuple[int, int, int, int]]:
+    """Cover ``mask`` with few axis-aligned rectangles ``(row0, col0, row1, col1)``.
 
     Greedy: take runs along each row, then grow every run down while the rows
-    below hold the same run. Exact (no cell covered twice, none missed).
+    below hold the same run. Every cell of ``mask`` is covered exactly once, no other
+    cell is covered, except cells of ``spare``: those may be covered, any number of
+    times, where that makes the rectangles bigger and fewer (a floor patch may run
+    under a wall). Without ``spare`` the rectangles are those of ``mask`` alone.
     """
     todo = mask.astype(bool).copy()
+    spare = np.zeros_like(todo) if spare is None else spare.astype(bool) & ~todo
     rects = []
     rows, cols = todo.shape
     for r in range(rows):
-        row = todo[r]
-        if not row.any():
+        if not todo[r].any():
             continue
-        padded = np.concatenate([[False], row, [False]])
+        padded = np.concatenate([[False], todo[r] | spare[r], [False]])
         edges = np.flatnonzero(padded[1:] != padded[:-1])
         for c0, c1 in zip(edges[::2], edges[1::2], strict=True):
+            if not todo[r, c0:c1].any():
+                continue  # spare cells only
             r1 = r + 1
-            while r1 < rows and todo[r1, c0:c1].all() and not _run_extends(todo[r1], c0, c1):
+            while r1 < rows and _holds_run(todo[r1] | spare[r1], c0, c1):
                 r1 += 1
             todo[r:r1, c0:c1] = False
             rects.append((r, int(c0), r1, int(c1)))
     return rects
+
+
+def _holds_run(row: np.ndarray, c0: int, c1: int) -> bool:
+    """Whether ``row`` holds the run ``[c0, c1)`` and no longer one (then grow into it)."""
+    return bool(row[c0:c1].all()) and not _run_extends(row, c0, c1)
 
 
 def _run_extends(row: np.ndarray, c0: int, c1: int) -> bool:
@@ -106,8 +119,9 @@ def build_arena(world: World) -> Arena:
 
     floor_rects: dict[int, list] = {}
     free = ~world.occupancy
+    under_walls = world.occupancy if world.floor_under_walls else None
     for cls in np.unique(world.semantic[free]):
-        rects = merge_rectangles(free & (world.semantic == cls))
+        rects = merge_rectangles(free & (world.semantic == cls), under_walls)
         floor_rects[int(cls)] = rects
         for i, rect in enumerate(rects):
             _add_box(

@@ -155,7 +155,7 @@ def generate(seed: int, **params) -> World:
     yaw = rng.uniform(-np.pi, np.pi) if p.start_yaw_rad is None else p.start_yaw_rad
     world = World(env=ENV, seed=seed, occupancy=mg.occupancy, semantic=mg.semantic, rooms=[],
                   start_xy_m=cell_xy(start), start_yaw_rad=float(yaw - meta.origin_yaw_rad),
-                  goal_xy_m=cell_xy(goal))  # fmt: skip
+                  goal_xy_m=cell_xy(goal), floor_under_walls=True)  # fmt: skip
     world, _ = finish(world, p.inflation_m, [])
     world.info.update(
         map=str(meta.yaml_path),

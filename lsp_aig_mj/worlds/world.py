@@ -66,6 +66,12 @@ class World:
     map_room: Room | None = None
     cue_region: Room | None = None
     info: dict = field(default_factory=dict)
+    floor_under_walls: bool = False
+    """Whether the arena's floor patches may run under walls: one box for a floor of one
+    class, where a map's ragged floor takes dozens, each cast by most lidar rays. Scans
+    are the same (a wall, taller than the lidar, hides the floor under it) but for the
+    last bits of floor hit points; the generated worlds keep False, so their recorded
+    trajectories stay bit for bit."""
 
     @property
     def shape_cells(self) -> tuple[int, int]:
