@@ -68,10 +68,11 @@ class World:
     info: dict = field(default_factory=dict)
     floor_under_walls: bool = False
     """Whether the arena's floor patches may run under walls: one box for a floor of one
-    class, where a map's ragged floor takes dozens, each cast by most lidar rays. Scans
-    are the same (a wall, taller than the lidar, hides the floor under it) but for the
-    last bits of floor hit points; the generated worlds keep False, so their recorded
-    trajectories stay bit for bit."""
+    class, where a map's ragged floor takes dozens of long thin patches, many of them
+    tested by most lidar rays (``mj_multiRay`` widens a geom's angular bounds by its
+    length over its distance). Scans are the same, to the bit in the tests (a wall,
+    taller than the lidar, hides the floor under it); the generated worlds keep False,
+    so their arenas, and the recorded trajectories, stay as they were."""
 
     @property
     def shape_cells(self) -> tuple[int, int]:
