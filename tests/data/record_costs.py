@@ -4,9 +4,10 @@ kinematic, into ``tests/data/recorded_costs.json`` (what ``test_recorded_costs``
 Run it before a change that must not change behaviour, and commit the file with the
 commit it was recorded on (2 workers; the physics half takes ~30 min here). Naming
 scenarios re-records only theirs (a scenario whose world or models changed) and keeps
-the others' records; ``commits`` says which commit recorded each scenario:
+the others' records; ``--planners`` records only those planners there (a new planner)
+and keeps the rest; ``commits`` says which commit recorded each scenario:
 
-    python tests/data/record_costs.py [SCENARIO ...]
+    python tests/data/record_costs.py [SCENARIO ...] [--planners P,Q]
 """
 
 from __future__ import annotations
@@ -50,9 +51,14 @@ def one_trial(job: tuple[str, str, int, str]) -> dict:
             "cost_m": s["cost_m"], "termination": s["termination"]}  # fmt: skip
 
 
-def main(names: list[str]) -> None:
+def main(argv: list[str]) -> None:
     from lsp_aig_mj.config import load_scenario
 
+    names, only = list(argv), None
+    if "--planners" in names:
+        at = names.index("--planners")
+        only = set(names[at + 1].split(",")) if at + 1 < len(names) else set()
+        del names[at : at + 2]
     unknown = sorted(set(names) - set(SCENARIOS))
     if unknown:
         sys.exit(f"record_costs: unknown scenario(s) {unknown}; shipped: {list(SCENARIOS)}")
@@ -60,13 +66,16 @@ def main(names: list[str]) -> None:
     every = [(name, planner, seed, mode) for mode in MODES for name in SCENARIOS
              for planner in planners_of(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))
              for seed in SEEDS]  # fmt: skip
-    jobs = [job for job in every if job[0] in chosen]
+    chosen_job = lambda job: job[0] in chosen and (only is None or job[1] in only)  # noqa: E731
+    jobs = [job for job in every if chosen_job(job)]
     with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
         trials = list(pool.map(one_trial, jobs))
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()  # fmt: skip
-    old = json.loads(OUT.read_text()) if names and OUT.exists() else {"trials": []}
-    kept = [t for t in old["trials"] if t["scenario"] not in chosen]
+    partial = bool(names) or only is not None
+    old = json.loads(OUT.read_text()) if partial and OUT.exists() else {"trials": []}
+    kept = [t for t in old["trials"]
+            if not chosen_job((t["scenario"], t["planner"], t["seed"], t["mode"]))]  # fmt: skip
     # An older file names one commit for every scenario.
     before = old.get("commits") or dict.fromkeys(SCENARIOS, old.get("commit"))
     commits = {**before, **dict.fromkeys(chosen, commit)}
