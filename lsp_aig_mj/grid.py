@@ -23,8 +23,6 @@ from __future__ import annotations
 
 import numpy as np
 from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 from skimage.graph import MCP_Geometric
 
 RESOLUTION_M = 0.4
@@ -92,74 +90,6 @@ def distance_field_cells(traversable: np.ndarray, sources_rc: np.ndarray) -> np.
     mcp = MCP_Geometric(costs, fully_connected=True)
     cum, _ = mcp.find_costs([tuple(s) for s in sources])
     return np.asarray(cum)
-
-
-_HALF_OFFSETS = ((0, 1), (1, -1), (1, 0), (1, 1))
-"""One of each opposite pair of 8-neighbour offsets (each undirected edge once)."""
-_NEIGHBOURHOOD = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
-
-
-class GeodesicGraph:
-    """The 8-connected graph of ``traversable`` cells, for several fields on one grid.
-
-    :meth:`fields` gives the same fields as :func:`distance_field_cells` (edge
-    length 1 or sqrt 2) from scipy's Dijkstra: one graph build, then one call for
-    all sources, where MCP pays its set-up per field (about 2.5x faster for the
-    LSP planners' pairwise frontier distances).
-    """
-
-    def __init__(self, traversable: np.ndarray):
-        self.traversable = np.asarray(traversable, dtype=bool)
-        rows, cols = self.traversable.shape
-        self.cells = np.argwhere(self.traversable)
-        self.index = np.full(self.traversable.shape, -1, dtype=np.int64)
-        self.index[self.traversable] = np.arange(len(self.cells))
-        src, dst, length = [], [], []
-        for dr, dc in _HALF_OFFSETS:
-            c0, c1 = max(0, -dc), cols - max(0, dc)
-            a = (slice(0, rows - dr), slice(c0, c1))
-            b = (slice(dr, rows), slice(c0 + dc, c1 + dc))
-            both = self.traversable[a] & self.traversable[b]
-            ia, ib = self.index[a][both], self.index[b][both]
-            src += [ia, ib]
-            dst += [ib, ia]
-            length += [np.full(2 * len(ia), np.hypot(dr, dc))]
-        self._edges = (np.concatenate(src), np.concatenate(dst), np.concatenate(length))
-
-    def fields(self, sources: list[np.ndarray]) -> np.ndarray:
-        """``(k, rows, cols)`` distance fields (cells), field ``j`` from the cells ``sources[j]``.
-
-        Like :func:`distance_field_cells`, a source cell need not be traversable:
-        it is 0 and seeds its traversable 8-neighbours.
-        """
-        n, k = len(self.cells), len(sources)
-        out = np.full((k, *self.traversable.shape), np.inf)
-        if k == 0:
-            return out
-        src, dst, length = [self._edges[0]], [self._edges[1]], [self._edges[2]]
-        for j, cells in enumerate(sources):
-            cells = np.atleast_2d(np.asarray(cells, dtype=np.int64)).reshape(-1, 2)
-            cells = cells[in_bounds(cells, self.traversable.shape)]
-            near = (cells[:, None, :] + _NEIGHBOURHOOD[None]).reshape(-1, 2)
-            step = np.tile(np.hypot(*_NEIGHBOURHOOD.T), len(cells))
-            ok = in_bounds(near, self.traversable.shape)
-            near, step = near[ok], step[ok]
-            node = self.index[near[:, 0], near[:, 1]]
-            node, step = node[node >= 0], step[node >= 0]
-            order = np.lexsort((step, node))  # keep the shortest edge to each neighbour
-            node, step = node[order], step[order]
-            first = np.r_[True, node[1:] != node[:-1]] if len(node) else np.zeros(0, bool)
-            src.append(np.full(int(first.sum()), n + j))
-            dst.append(node[first])
-            length.append(step[first])  # a traversable source cell: an explicit 0 edge
-            out[j, cells[:, 0], cells[:, 1]] = 0.0
-        graph = csr_matrix(
-            (np.concatenate(length), (np.concatenate(src), np.concatenate(dst))),
-            shape=(n + k, n + k),
-        )
-        dist = dijkstra(graph, directed=True, indices=np.arange(n, n + k))
-        out[:, self.traversable] = np.minimum(out[:, self.traversable], dist[:, :n])
-        return out
 
 
 def shortest_path_cells(traversable: np.ndarray, start_rc: tuple, goal_rc: tuple) -> np.ndarray:

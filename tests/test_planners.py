@@ -107,10 +107,10 @@ def test_pairwise_frontier_distance():
     assert d[0, 1] == pytest.approx(11.0) and d[1, 0] == d[0, 1]
 
 
-def test_geodesic_graph_fields_match_mcp_fields():
-    """scipy Dijkstra on the cell graph gives MCP's fields exactly, sources in or out of
-    traversable space, and the pairwise frontier distances built on it agree."""
-    from lsp_aig_mj.grid import GeodesicGraph, distance_field_cells
+def test_pairwise_frontier_distances_match_mcp_fields():
+    """The compiled pairwise frontier distances are scikit-image MCP's fields read at the
+    frontiers, on random rooms with doorways."""
+    from lsp_aig_mj.grid import distance_field_cells
 
     rng = np.random.default_rng(3)
     for _ in range(5):
@@ -124,20 +124,14 @@ def test_geodesic_graph_fields_match_mcp_fields():
             occ[39, c : c + 4] = FREE
         occ[25:29, 49] = FREE
         grid = make_planning_grid(occ)
-        free_cells = np.argwhere(grid.known_traversable)
         frontiers = detect_frontiers(occ, min_frontier_size_m=RES)
         assert len(frontiers) >= 4
-        sources = [free_cells[:1], free_cells[-3:], *[f.cells for f in frontiers]]
-        fields = GeodesicGraph(grid.known_traversable).fields(sources)
-        for field, cells in zip(fields, sources, strict=True):
-            assert np.array_equal(field, distance_field_cells(grid.known_traversable, cells))
         pair = frontier_pairwise_distances_cells(grid, frontiers)
         for i, f in enumerate(frontiers):
             field = distance_field_cells(grid.known_traversable, f.cells)
             expect = frontier_distances_cells(field, frontiers)
             expect[i] = 0.0
             assert np.array_equal(pair[i], expect)
-    assert GeodesicGraph(np.zeros((3, 3), bool)).fields([np.array([[1, 1]])])[0][1, 1] == 0.0
 
 
 def test_robot_inside_inflation_is_attached():
