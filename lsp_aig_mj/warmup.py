@@ -51,15 +51,16 @@ def load_planning_kernels() -> None:
         frontier_pairwise_distances_cells,
         make_planning_grid,
     )
-    from lsp_aig_mj.planning.fields import field_cells
+    from lsp_aig_mj.planning.fields import FieldCache, field_cells
     from lsp_aig_mj.planning.geodesic import Search
     from lsp_aig_mj.planning.lsp_search import best_ordering, random_instance
 
     trav = np.ones((4, 4), dtype=bool)
     field_at_cells(field_cells(trav, [(0, 0)], [(3, 3)]), np.array([[1, 1]]))
-    field_cells(trav, [(0, 0)], resume="load_kernels")
+    kept = FieldCache()
+    field_cells(trav, [(0, 0)], cache=kept)
     trav[1, 1] = False
-    field_cells(trav, [(0, 0)], resume="load_kernels")
+    field_cells(trav, [(0, 0)], cache=kept)  # repaired from the kept one
     search = Search(trav, [(0, 0)], [(3, 3)])
     search.traceback((3, 3)), search.source((3, 3))
     simplify_path_cells(search.traceback((3, 3)), trav)
@@ -78,11 +79,13 @@ def load_graph_kernels() -> None:
     from lsp_aig_mj.learning.graph_edges import attach_subgoals
     from lsp_aig_mj.learning.node_features import node_classes
     from lsp_aig_mj.learning.skeleton import skeleton_graph, skeleton_mask
+    from lsp_aig_mj.learning.thinning import ThinningRuns
 
     pm, frontiers = _corridor()
-    skeleton_mask(pm, frontiers)
+    runs = ThinningRuns()
+    skeleton_mask(pm, frontiers, runs)
     pm.occupancy[4, 5] = OCCUPIED  # the next skeleton's thinning replays from that one
-    vert_rc, _ = skeleton_graph(skeleton_mask(pm, frontiers), 4.0)
+    vert_rc, _ = skeleton_graph(skeleton_mask(pm, frontiers, runs), 4.0)
     sub_rc = np.array([f.subgoal_rc for f in frontiers], dtype=np.int64).reshape(-1, 2)
     attach_subgoals(pm.occupancy == FREE, vert_rc, sub_rc)
     node_classes(pm, np.concatenate([vert_rc, sub_rc]), len(vert_rc), 2)

@@ -128,7 +128,7 @@ def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
     scikit-image's, pixel for pixel, whether the replay runs to its end (budget 10**6),
     gives up at once (0) or where a fresh run is cheaper (the module's budget)."""
     monkeypatch.setattr(thinning, "LOOK_BUDGET", budget)
-    monkeypatch.setattr(thinning, "_RUNS", [])
+    runs = thinning.ThinningRuns()
     replays = _recorded(monkeypatch, thinning, "_replay")
     rng = np.random.default_rng(5)
     space = np.ones((70, 90), bool)
@@ -141,7 +141,7 @@ def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
         if step % 5 == 0:
             space[r : r + 8, c : c + 8] = rng.random((8, 8)) < 0.7  # a block revealed
         image = other if step % 9 == 8 else space  # a V_I label's revealed map
-        assert np.array_equal(thin(image), skeletonize(image))
+        assert np.array_equal(thin(image, runs), skeletonize(image))
     done = [n for n in replays if n >= 0]  # the replays that ran to the end
     assert len(replays) >= 40
     if budget == 10**6:
@@ -154,7 +154,7 @@ def test_thinning_replayed_from_kept_runs_is_skeletonize(monkeypatch, budget):
 
 @pytest.mark.parametrize("cap", [16384, 256, 64])
 def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
-    """A field resumed from the last one of the same tag and start (cells blocked and
+    """A field resumed from the one a cache keeps for the same start (cells blocked and
     unblocked, beside the start or in blocks, with ends asked for or not) is the whole
     fresh field, cell for cell: repaired, or searched afresh when the repair would pop
     more than ``cap`` cells (or more than ``cap / 32`` changed)."""
@@ -163,6 +163,7 @@ def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
     rng = np.random.default_rng(4)
     trav = rng.random((45, 50)) < 0.8
     start = [(22, 25)]
+    cache = fields.FieldCache()
     for step in range(120):
         flip = rng.random(trav.shape) < rng.choice([0.0, 0.002, 0.02])
         if step % 7 == 0:  # a change beside the start
@@ -176,7 +177,7 @@ def test_resumed_fields_are_the_fields_of_the_changed_grid(monkeypatch, cap):
         if step % 3:
             ends = np.argwhere(trav)[rng.choice(int(trav.sum()), size=3)]
             groups = np.array([1, 2, 2]) if step % 2 else None
-        got = field_cells(trav, start, ends, groups, resume=f"test {cap}")
+        got = field_cells(trav, start, ends, groups, cache=cache)
         assert np.array_equal(got, distance_field_cells(trav, np.array(start)))
     assert any(outcomes) and (cap == 16384 or not all(outcomes))
 

@@ -28,9 +28,9 @@ from lsp_aig_mj.trial import TrialSpec, run_trial
 def record(seed: int) -> list[np.ndarray]:
     inputs, thin = [], skeleton.thin
 
-    def recording(space):
+    def recording(space, runs=None):
         inputs.append(space.copy())
-        return thin(space)
+        return thin(space, runs)
 
     skeleton.thin = recording
     sc = load_scenario("scenarios/parallel.yaml", ["logging.enabled=false", "render.enabled=false"])
@@ -52,12 +52,12 @@ def fresh(space: np.ndarray) -> tuple[np.ndarray, int]:
 
 def main(seed: int) -> None:
     inputs = record(seed)
-    thinning._RUNS.clear()
+    runs = thinning.ThinningRuns()  # the trial's planner kept its own: start afresh
     times = {"replay": [], "fresh": []}
     agree, spread, last = 0, [], None
     for i, space in enumerate(inputs):
         t0 = time.perf_counter()
-        got = thinning.thin(space)
+        got = thinning.thin(space, runs)
         t1 = time.perf_counter()
         removed_at, passes = fresh(space)
         t2 = time.perf_counter()

@@ -121,9 +121,14 @@ def mixed_planner(sc: Scenario, world: World, seed: int) -> MixedPlanner:
 
 class LspLabels(TrialObserver):
     """Datagen's labelling: at every replan whose goal is not yet in known space, the
-    partial map's graph with P_S, R_S, R_E labels from the known map."""
+    partial map's graph with P_S, R_S, R_E labels from the known map (through its own
+    label and graph caches, dropped with it)."""
 
     def __init__(self, sc: Scenario, world: World, known_grid):
+        from lsp_aig_mj.learning.graph import GraphCache
+        from lsp_aig_mj.learning.labels import LabelCache
+
+        self.label_cache, self.graph_cache = LabelCache(), GraphCache()
         self.inflation_m = sc.planning.inflation_m
         self.graph_params = sc.datagen.graph.model_dump()
         self.goal_xy_m = np.asarray(world.goal_xy_m)
@@ -138,11 +143,10 @@ class LspLabels(TrialObserver):
         if not frontiers or plan.goal_in_known_space:
             return
         pmap, goal = state.partial_map, self.goal_xy_m
-        labels = label_frontiers(
-            None, pmap, frontiers, pose.xy, goal, self.inflation_m, known_grid=self.known_grid
-        )
+        labels = label_frontiers(None, pmap, frontiers, pose.xy, goal, self.inflation_m,
+                                 known_grid=self.known_grid, cache=self.label_cache)  # fmt: skip
         graph = build_graph(pmap, frontiers, goal, inflation_m=self.inflation_m,
-                            **self.graph_params)  # fmt: skip
+                            cache=self.graph_cache, **self.graph_params)  # fmt: skip
         self.samples.append(sample_from(graph, labels))
 
 
@@ -177,7 +181,8 @@ def _voi_samples(
 
     # The base policy as the scenario deploys it (the same switch margin too).
     planner = LspGnnPlanner(model_path, **learned_params(sc, world))
-    labeller = VoiLabeller(world, planner, sc.planning.inflation_m, voi_every)
+    labeller = VoiLabeller(world, planner, sc.planning.inflation_m, voi_every,
+                           graph_cache=planner.cache.graph)  # fmt: skip
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic")
     summary = run_trial(spec, planner=planner, observers=[VoiLabels(labeller)])
     samples = []

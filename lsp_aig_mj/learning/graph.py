@@ -35,7 +35,7 @@ last. Edges are undirected (both directions in ``edge_index``) and sorted by
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -58,13 +58,16 @@ from lsp_aig_mj.learning.skeleton import (
     skeleton_graph,
     skeleton_mask,
 )
+from lsp_aig_mj.learning.thinning import ThinningRuns
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.distances import DEFAULT_INFLATION_M, PlanningGrid
+from lsp_aig_mj.planning.fields import FieldCache
 from lsp_aig_mj.planning.frontiers import Frontier
 
 __all__ = [
     "FEATURE_IS_GOAL", "FEATURE_IS_SUBGOAL", "FEATURE_NEIGHBOURS", "GOAL_OFFSET_SCALE_M",
-    "GRAPH_PARAMS", "NUM_NODE_FEATURES", "PartialMapGraph", "build_graph", "graph_params",
+    "GRAPH_PARAMS", "NUM_NODE_FEATURES", "GraphCache", "PartialMapGraph", "build_graph",
+    "graph_params",
     "node_targets", "num_node_features", "params_width", "to_pyg",
 ]  # fmt: skip
 
@@ -136,6 +139,23 @@ class PartialMapGraph:
         return out
 
 
+@dataclass(eq=False)
+class GraphCache:
+    """What :func:`build_graph` keeps between the calls of one owner (a planner, a
+    labeller): the last graph with everything it depends on, the thinning runs its
+    skeletons replay from, and its optimistic goal field. Results never depend on it."""
+
+    runs: ThinningRuns = field(default_factory=ThinningRuns)
+    goal_fields: FieldCache = field(default_factory=FieldCache)
+    last: tuple[_GraphKey, PartialMapGraph] | None = None
+
+    def clear(self) -> None:
+        """Forget everything kept (the next graph is built afresh)."""
+        self.runs.clear()
+        self.goal_fields.clear()
+        self.last = None
+
+
 def build_graph(
     partial_map: PartialMap,
     frontiers: list[Frontier],
@@ -146,23 +166,27 @@ def build_graph(
     goal_offset_features: bool = False,
     inflation_m: float = DEFAULT_INFLATION_M,
     planning_grid: PlanningGrid | None = None,
+    cache: GraphCache | None = None,
 ) -> PartialMapGraph:
     """The :class:`PartialMapGraph` of ``partial_map`` with one subgoal node per frontier.
 
     Frontier ids must be unique (track them with a FrontierTracker first). A
     planner that already inflated this map passes its ``planning_grid`` (same
     ``inflation_m``) to save redoing it. The graph depends on these inputs alone, so
-    a call with the same map, frontiers, goal and parameters as the last one returns
-    the last graph (a V_I label step asks for the graph its planner just built).
+    with a ``cache`` a call with the same map, frontiers, goal and parameters as the
+    last one through that cache returns the last graph (a V_I label step asks for the
+    graph its planner just built), and the others replay and repair from what it keeps.
     """
     ids = _frontier_ids(frontiers)
     params = (float(node_spacing_cells), int(class_radius_cells), int(subgoal_class_radius_cells),
               bool(goal_offset_features), float(inflation_m))  # fmt: skip
+    if cache is None:
+        return _build(partial_map, frontiers, ids, goal_xy_m, params, planning_grid, None)
     key = _GraphKey.of(partial_map, frontiers, goal_xy_m, params)
-    if _LAST_GRAPH and _LAST_GRAPH[0] == key:
-        return _LAST_GRAPH[1]
-    graph = _build(partial_map, frontiers, ids, goal_xy_m, params, planning_grid)
-    _LAST_GRAPH[:] = [key, graph]
+    if cache.last is not None and cache.last[0] == key:
+        return cache.last[1]
+    graph = _build(partial_map, frontiers, ids, goal_xy_m, params, planning_grid, cache)
+    cache.last = (key, graph)
     return graph
 
 
@@ -192,19 +216,15 @@ class _GraphKey:
         )
 
 
-_LAST_GRAPH: list = []
-"""``[key, graph]`` of the last :func:`build_graph` call."""
-
-
 def _build(
     partial_map: PartialMap, frontiers: list[Frontier], ids: list[int], goal_xy_m, params: tuple,
-    planning_grid: PlanningGrid | None,
+    planning_grid: PlanningGrid | None, cache: GraphCache | None,
 ) -> PartialMapGraph:  # fmt: skip
     """The graph itself (:func:`build_graph`; ``params`` in its keyword order)."""
     node_spacing_cells, class_radius_cells, subgoal_class_radius_cells = params[:3]
     goal_offset_features, inflation_m = params[3:]
     res = partial_map.resolution_m
-    skel = skeleton_mask(partial_map, frontiers)
+    skel = skeleton_mask(partial_map, frontiers, None if cache is None else cache.runs)
     vert_rc, edges = skeleton_graph(skel, float(node_spacing_cells))
     V, F = len(vert_rc), len(frontiers)
     sub_rc = np.array([f.subgoal_rc for f in frontiers], dtype=np.int64).reshape(-1, 2)
@@ -213,7 +233,10 @@ def _build(
     goal_xy = np.asarray(goal_xy_m, dtype=float)[:2]
     goal_rc = xy_to_cell(goal_xy, res).astype(np.int64)
     node_rc, node_xy = _node_positions(vert_rc, sub_rc, goal_rc, goal_xy, res)
-    goal_len = goal_edge_lengths(partial_map, node_rc, node_xy, inflation_m, planning_grid)
+    goal_fields = None if cache is None else cache.goal_fields
+    goal_len = goal_edge_lengths(
+        partial_map, node_rc, node_xy, inflation_m, planning_grid, goal_fields
+    )
     classes = node_classes(
         partial_map, node_rc[:-1], V, int(class_radius_cells), int(subgoal_class_radius_cells)
     )

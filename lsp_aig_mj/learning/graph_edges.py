@@ -19,7 +19,7 @@ from lsp_aig_mj.planning.distances import (
     field_at_cells,
     make_planning_grid,
 )
-from lsp_aig_mj.planning.fields import field_cells
+from lsp_aig_mj.planning.fields import FieldCache, field_cells
 from lsp_aig_mj.planning.geodesic import NOT_REACHED, _dijkstra, _source
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)]
@@ -35,11 +35,13 @@ def goal_edge_lengths(
     node_xy: np.ndarray,
     inflation_m: float,
     planning_grid: PlanningGrid | None,
+    cache: FieldCache | None = None,
 ) -> np.ndarray:
     """Step 5: length (cells) of each non-goal node's edge to the goal node (the last node).
 
     The optimistic goal distance through the inflated partial map, or the straight
-    line where that field does not reach.
+    line where that field does not reach; ``cache``: that goal field's, kept between
+    calls and repaired where the grid changed (:mod:`~lsp_aig_mj.planning.fields`).
     """
     res = partial_map.resolution_m
     occ = partial_map.occupancy
@@ -52,7 +54,7 @@ def goal_edge_lengths(
         or (planning_grid.inflation_m != inflation_m)
     ):
         planning_grid = make_planning_grid(occ, res, inflation_m)
-    geo = _goal_distances(planning_grid, node_rc[-1], node_rc[:-1])
+    geo = _goal_distances(planning_grid, node_rc[-1], node_rc[:-1], cache)
     return np.where(np.isfinite(geo), geo, euclid)
 
 
@@ -148,17 +150,18 @@ def _attach(free, vert_rc, sub_rc):
     return vertex, dist
 
 
-def _goal_distances(grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray) -> np.ndarray:
+def _goal_distances(
+    grid: PlanningGrid, goal_rc: np.ndarray, cells: np.ndarray, cache: FieldCache | None
+) -> np.ndarray:
     """Optimistic goal distance (cells) of each cell: unknown counted free, inflated walls
     blocked; cells in the inflation band are entered by a step or attached (``inf``: not
-    reached). The field is kept whole between calls and repaired where the grid changed
-    (:mod:`~lsp_aig_mj.planning.fields`)."""
+    reached). With a ``cache`` the field is repaired from the one it keeps."""
     goal = (int(goal_rc[0]), int(goal_rc[1]))
     trav, passable = grid.optimistic_traversable, grid.passable
     start = attach_cell(trav, passable, goal)
     if start is None:
         return np.full(len(cells), np.inf)
-    field = field_cells(trav, np.array([start[0]]), resume="goal, optimistic") + start[1]
+    field = field_cells(trav, np.array([start[0]]), cache=cache) + start[1]
     out = field_at_cells(field, cells)
     for i in np.flatnonzero(~np.isfinite(out)).tolist():
         attached = attach_cell(trav, passable, tuple(cells[i]))

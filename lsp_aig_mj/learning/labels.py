@@ -43,13 +43,15 @@ Labels of a frontier:
 Cost: three MCP distance fields per call (goal over ``U``, optimistic goal,
 robot over the known map) plus one inflation of the partial map; pass
 ``known_grid`` (:func:`known_planning_grid`, once per world) to skip the
-known map's inflation, and ``partial_grid`` when the planner has already built
-the partial map's :class:`~lsp_aig_mj.planning.distances.PlanningGrid`.
+known map's inflation, ``partial_grid`` when the planner has already built
+the partial map's :class:`~lsp_aig_mj.planning.distances.PlanningGrid`, and a
+:class:`LabelCache` (held by the labeller, one per trial) to repair the two goal fields
+from the last call's instead of searching them afresh: the same labels either way.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
@@ -64,7 +66,7 @@ from lsp_aig_mj.planning.distances import (
     goal_frontier_distances_cells,
     make_planning_grid,
 )
-from lsp_aig_mj.planning.fields import field_cells
+from lsp_aig_mj.planning.fields import FieldCache, field_cells
 from lsp_aig_mj.planning.frontiers import Frontier
 
 _OFFSETS = np.array([(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if (dr, dc) != (0, 0)])
@@ -114,6 +116,20 @@ class FrontierRegions:
         if not ids:
             return np.zeros(self.labels.shape, dtype=bool)
         return np.isin(self.labels, np.asarray(ids, dtype=self.labels.dtype))
+
+
+@dataclass(eq=False)
+class LabelCache:
+    """The goal fields a labeller keeps between its calls of :func:`label_frontiers`: the
+    known goal field through ``U`` and the planner's optimistic goal field."""
+
+    known_goal: FieldCache = field(default_factory=FieldCache)
+    optimistic_goal: FieldCache = field(default_factory=FieldCache)
+
+    def clear(self) -> None:
+        """Forget both fields (the next call searches them afresh)."""
+        self.known_goal.clear()
+        self.optimistic_goal.clear()
 
 
 def known_planning_grid(
@@ -192,13 +208,15 @@ def label_frontiers(
     *,
     known_grid: PlanningGrid | None = None,
     partial_grid: PlanningGrid | None = None,
+    cache: LabelCache | None = None,
 ) -> list[FrontierLabels]:
     """One :class:`FrontierLabels` per frontier, in the order of ``frontiers``.
 
     ``known_occupancy`` is the World's occupancy (True on walls); it may be
     ``None`` when ``known_grid`` (from :func:`known_planning_grid`, same
     ``inflation_m``) is given. ``partial_grid`` is an optional prebuilt
-    ``make_planning_grid(partial_map.occupancy, res, inflation_m)``.
+    ``make_planning_grid(partial_map.occupancy, res, inflation_m)``; ``cache`` the
+    caller's :class:`LabelCache` (module docstring).
     """
     labels, _ = label_frontiers_and_regions(
         known_occupancy,
@@ -209,6 +227,7 @@ def label_frontiers(
         inflation_m,
         known_grid=known_grid,
         partial_grid=partial_grid,
+        cache=cache,
     )
     return labels
 
@@ -223,6 +242,7 @@ def label_frontiers_and_regions(
     *,
     known_grid: PlanningGrid | None = None,
     partial_grid: PlanningGrid | None = None,
+    cache: LabelCache | None = None,
 ) -> tuple[list[FrontierLabels], FrontierRegions]:
     """:func:`label_frontiers` plus the :class:`FrontierRegions` it used."""
     res = partial_map.resolution_m
@@ -236,9 +256,13 @@ def label_frontiers_and_regions(
         return [], regions
     robot_rc = tuple(int(v) for v in xy_to_cell(np.asarray(robot_xy_m, float)[:2], res))
     goal_rc = tuple(int(v) for v in xy_to_cell(np.asarray(goal_xy_m, float)[:2], res))
-    known_goal = _known_goal_distances(U, known_grid, goal_rc, frontiers)
+    known_goal = _known_goal_distances(
+        U, known_grid, goal_rc, frontiers, None if cache is None else cache.known_goal
+    )
     # The planner's optimistic Dg (one field).
-    optimistic = goal_frontier_distances_cells(partial_grid, goal_rc, frontiers)
+    optimistic = goal_frontier_distances_cells(
+        partial_grid, goal_rc, frontiers, cache=None if cache is None else cache.optimistic_goal
+    )
     # Robot distance over the known map (one field), reduced per region.
     robot_field = field_from_cell(known_grid.known_traversable, known_grid.passable, robot_rc)
     lo, hi = _region_extents(robot_field, regions)
@@ -253,16 +277,21 @@ def label_frontiers_and_regions(
 
 
 def _known_goal_distances(
-    U: np.ndarray, known_grid: PlanningGrid, goal_rc: tuple[int, int], frontiers: list[Frontier]
+    U: np.ndarray,
+    known_grid: PlanningGrid,
+    goal_rc: tuple[int, int],
+    frontiers: list[Frontier],
+    cache: FieldCache | None,
 ) -> np.ndarray:
     """Known goal distance (cells) of each frontier through ``U`` (one field; ``inf``: the
     goal is not reachable through it, the P_S label 0)."""
     attached = attach_cell(U, known_grid.passable, goal_rc)
     if attached is None:
         return np.full(len(frontiers), np.inf)
-    field = field_cells(U, np.array([attached[0]]), resume="goal, unseen known space")
-    field = field + attached[1]
-    return np.array([_reach(field, _entry_cells(known_grid, f)) for f in frontiers], dtype=float)
+    goal_field = field_cells(U, np.array([attached[0]]), cache=cache) + attached[1]
+    return np.array(
+        [_reach(goal_field, _entry_cells(known_grid, f)) for f in frontiers], dtype=float
+    )
 
 
 def _frontier_labels(

@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from lsp_aig_mj.grid import FREE, OCCUPIED
-from lsp_aig_mj.learning.thinning import thin
+from lsp_aig_mj.learning.thinning import ThinningRuns, thin
 from lsp_aig_mj.mapping.partial_map import PartialMap
 from lsp_aig_mj.planning.frontiers import Frontier
 
@@ -47,8 +47,11 @@ _OFF_C = np.array([dc for _, dc in _OFFSETS], np.int64)
 _SQRT2 = math.sqrt(2.0)
 
 
-def skeleton_mask(partial_map: PartialMap, frontiers: list[Frontier]) -> np.ndarray:
-    """Skeleton of free + unknown space (frontiers closed but for two cells), on observed free."""
+def skeleton_mask(
+    partial_map: PartialMap, frontiers: list[Frontier], runs: ThinningRuns | None = None
+) -> np.ndarray:
+    """Skeleton of free + unknown space (frontiers closed but for two cells), on observed
+    free; ``runs``: the thinning runs to replay from (:func:`~.thinning.thin`)."""
     occ = partial_map.occupancy
     space = occ != OCCUPIED
     if frontiers:
@@ -56,7 +59,7 @@ def skeleton_mask(partial_map: PartialMap, frontiers: list[Frontier]) -> np.ndar
         subgoals = np.array([f.subgoal_rc for f in frontiers], np.int64).reshape(-1, 2)
         first = np.r_[0, np.cumsum([len(f.cells) for f in frontiers])]
         _close_frontiers(space, occ != OCCUPIED, cells, first, subgoals)
-    return thin(space) & (occ == FREE)
+    return thin(space, runs) & (occ == FREE)
 
 
 @njit(cache=True)

@@ -19,11 +19,12 @@ pixels, but the differences travel with the peeling front (~160 pixels per pass 
 (``experiments/replan_speed``, *thinning replayed*), and more than a fresh run once a
 hundred or so input pixels changed (the revealed maps of V_I labels).
 
-The last :data:`MAX_KEPT` runs are kept (one process's planners and V_I labels thin
-different maps in turn); a new input replays from the kept run whose input differs
-least, or runs fresh when every kept input differs in more than
-:data:`MAX_CHANGED_PIXELS` pixels or the replay looks at more pixels than
-:data:`LOOK_BUDGET` times the set pixels (it then gives up).
+A :class:`ThinningRuns`, held by the planner or labeller that thins, keeps its last
+:data:`MAX_KEPT` runs (a planner's V_I label plans thin different maps in turn); a new
+input replays from the kept run whose input differs least, or runs fresh when there is
+none, when every kept input differs in more than :data:`MAX_CHANGED_PIXELS` pixels or
+when the replay looks at more pixels than :data:`LOOK_BUDGET` times the set pixels (it
+then gives up).
 """
 
 from __future__ import annotations
@@ -62,13 +63,46 @@ _ZHANG_LUT = np.array([
     3, 3, 0, 1, 0, 0, 0, 0, 2, 2, 0, 0, 2, 0, 0, 0,
 ], dtype=np.uint8)  # fmt: skip
 
-_RUNS: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-"""Kept runs, newest first: (padded input, removal passes, removals per pass)."""
+Run = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""A kept run: (padded input, removal passes, removals per pass)."""
 
 
-def thin(space: np.ndarray) -> np.ndarray:
+class ThinningRuns:
+    """The runs :func:`thin` replays from, newest first, at most ``max_kept``; created and
+    held by the one that thins (a planner's graphs, a labeller's), seen by nothing else."""
+
+    def __init__(self, max_kept: int = MAX_KEPT) -> None:
+        self.max_kept = int(max_kept)
+        self._runs: list[Run] = []
+
+    def __len__(self) -> int:
+        return len(self._runs)
+
+    def clear(self) -> None:
+        """Forget every kept run (the next input runs fresh)."""
+        self._runs.clear()
+
+    def take_nearest(self, flat: np.ndarray, shape: tuple[int, int]) -> Run | None:
+        """Remove and return the kept run whose input (of ``shape``) differs least from
+        ``flat``, if one differs in at most :data:`MAX_CHANGED_PIXELS` pixels."""
+        nearest, fewest = None, MAX_CHANGED_PIXELS + 1
+        for k, run in enumerate(self._runs):
+            if run[0].shape == shape:
+                changed = _count_changed(flat, run[0].ravel(), fewest)
+                if changed < fewest:
+                    nearest, fewest = k, changed
+        return None if nearest is None else self._runs.pop(nearest)
+
+    def keep(self, run: Run) -> None:
+        """Keep ``run`` as the newest, dropping the oldest past ``max_kept``."""
+        self._runs.insert(0, run)
+        del self._runs[self.max_kept :]
+
+
+def thin(space: np.ndarray, runs: ThinningRuns | None = None) -> np.ndarray:
     """``skimage.morphology.skeletonize(space)`` (Zhang-Suen thinning), pixel for pixel:
-    replayed from the nearest kept run, or run fresh (module docstring)."""
+    replayed from the nearest run ``runs`` keeps, or run fresh (and kept there); without
+    ``runs``, always fresh (module docstring)."""
     img = np.zeros((space.shape[0] + 2, space.shape[1] + 2), np.uint8)
     img[1:-1, 1:-1] = space
     flat = img.ravel()
@@ -76,20 +110,15 @@ def thin(space: np.ndarray) -> np.ndarray:
     removed_at = np.empty(flat.size, np.int32)
     counts = np.empty(2 * flat.size + 4, np.int64)  # a full iteration removes a pixel or ends
     passes = -1
-    nearest, fewest = None, MAX_CHANGED_PIXELS + 1
-    for k, run in enumerate(_RUNS):
-        if run[0].shape == img.shape:
-            changed = _count_changed(flat, run[0].ravel(), fewest)
-            if changed < fewest:
-                nearest, fewest = k, changed
+    nearest = runs.take_nearest(flat, img.shape) if runs is not None else None
     if nearest is not None:
-        old, old_at, old_counts = _RUNS.pop(nearest)
+        old, old_at, old_counts = nearest
         passes = _replay(flat, old.ravel(), _ZHANG_LUT, old_at, old_counts, removed_at,
                          counts, cols, LOOK_BUDGET)  # fmt: skip
     if passes < 0:
         passes = _fresh(flat.copy(), _ZHANG_LUT, removed_at, counts, cols)
-    _RUNS.insert(0, (img, removed_at, counts[:passes].copy()))
-    del _RUNS[MAX_KEPT:]
+    if runs is not None:
+        runs.keep((img, removed_at, counts[:passes].copy()))
     return (removed_at.reshape(img.shape) == KEPT)[1:-1, 1:-1]
 
 

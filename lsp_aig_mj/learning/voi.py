@@ -36,10 +36,11 @@ import numpy as np
 from scipy import ndimage
 
 from lsp_aig_mj.grid import xy_to_cell
-from lsp_aig_mj.learning.graph import PartialMapGraph, build_graph
+from lsp_aig_mj.learning.graph import GraphCache, PartialMapGraph, build_graph
 from lsp_aig_mj.learning.labels import (
     FrontierLabels,
     FrontierRegions,
+    LabelCache,
     known_planning_grid,
     label_frontiers_and_regions,
     region_reveal_mask,
@@ -198,12 +199,17 @@ class VoiLabeller:
     left out of it still changes the step once its region is known).
     ``label_every``: label every k-th replan whose goal is not in known space.
     The saved graphs are built as the planner's model builds its own (its
-    ``graph_params``; the defaults for a planner without one).
+    ``graph_params``; the defaults for a planner without one). ``graph_cache``: the
+    cache they are built through; pass the planner's own (``planner.cache.graph``) and
+    a step's graph is the one the planner has just built, not built again. The labels'
+    goal fields are kept in the labeller's own :class:`~.labels.LabelCache`.
     """
 
     def __init__(self, world: World, planner, inflation_m: float = DEFAULT_INFLATION_M,
-                 label_every: int = 1):  # fmt: skip
+                 label_every: int = 1, graph_cache: GraphCache | None = None):  # fmt: skip
         self.world, self.planner = world, planner
+        self.graph_cache = GraphCache() if graph_cache is None else graph_cache
+        self.label_cache = LabelCache()
         self.graph_params = dict(getattr(planner, "graph_params", {}))
         """How the saved graphs are built: as the base policy's model."""
         self.inflation_m, self.label_every = float(inflation_m), max(1, int(label_every))
@@ -239,13 +245,13 @@ class VoiLabeller:
         frontiers = plan.frontiers
         labels, regions = label_frontiers_and_regions(
             None, partial_map, frontiers, robot_xy_m, self.goal_xy_m, self.inflation_m,
-            known_grid=self.known_grid,
+            known_grid=self.known_grid, cache=self.label_cache,
         )  # fmt: skip
-        # Before the plans on revealed maps: the planner's graph of this map is still the
-        # last one build_graph made, so it comes back without being built again.
+        # Before the plans on revealed maps: through the planner's graph cache, its graph
+        # of this map is still the last one built, so it comes back without being rebuilt.
         graph = build_graph(
             partial_map, frontiers, self.goal_xy_m, inflation_m=self.inflation_m,
-            **self.graph_params,
+            cache=self.graph_cache, **self.graph_params,
         )  # fmt: skip
         base_q = self.cost.step_cost_m(plan.path_xy_m)
         by_region: dict[object, float] = {}  # frontiers into the same region share one plan

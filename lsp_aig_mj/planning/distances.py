@@ -1,4 +1,4 @@
-"""The planning grid and geodesic distances over it (scikit-image MCP, in cells).
+"""The planning grid and geodesic distances over it (in cells, MCP_Geometric's costs).
 
 Traversable space excludes every cell within ``inflation_m`` (robot radius +
 margin) of an occupied cell. Two traversable sets:
@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from lsp_aig_mj.grid import FREE, OCCUPIED, RESOLUTION_M, UNKNOWN, in_bounds, inflate
-from lsp_aig_mj.planning.fields import _run, field_cells
+from lsp_aig_mj.planning.fields import FieldCache, _run, field_cells
 from lsp_aig_mj.planning.frontiers import Frontier
 from lsp_aig_mj.planning.geodesic import _DC, _DR, _LEN, _padded_flat, bounding_box, in_grid
 
@@ -157,15 +157,15 @@ def field_from_cell(
 
 
 def robot_distance_field_cells(
-    grid: PlanningGrid, robot_rc: tuple[int, int], resume: str | None = None
+    grid: PlanningGrid, robot_rc: tuple[int, int], cache: FieldCache | None = None
 ) -> np.ndarray:
-    """Robot -> every cell through known free space (one field per replan); ``resume``:
-    from the last field of that tag from the same cell (:mod:`~lsp_aig_mj.planning.fields`)."""
+    """Robot -> every cell through known free space (one field per replan); ``cache``:
+    repaired from the field it keeps from the same cell (:mod:`~lsp_aig_mj.planning.fields`)."""
     attached = attach_cell(grid.known_traversable, grid.passable, robot_rc)
     if attached is None:
         return np.full(grid.shape, np.inf)
     cell, offset_cells = attached
-    return field_cells(grid.known_traversable, cell, resume=resume) + offset_cells
+    return field_cells(grid.known_traversable, cell, cache=cache) + offset_cells
 
 
 def goal_distance_field_cells(
@@ -194,17 +194,18 @@ def goal_frontier_distances_cells(
     goal_rc: tuple[int, int],
     frontiers: list[Frontier],
     through_seen_goal_space: bool = False,
+    cache: FieldCache | None = None,
 ) -> np.ndarray:
-    """``frontier_distances_cells(goal_distance_field_cells(...), frontiers)``, from the
-    goal field kept whole between calls and repaired where the grid changed
-    (:mod:`~lsp_aig_mj.planning.fields`): the same costs, bit for bit."""
+    """``frontier_distances_cells(goal_distance_field_cells(...), frontiers)``; with a
+    ``cache``, from the goal field it keeps whole between calls, repaired where the grid
+    changed (:mod:`~lsp_aig_mj.planning.fields`): the same costs, bit for bit."""
     if not frontiers:
         return np.zeros(0)
     goal_rc = (int(goal_rc[0]), int(goal_rc[1]))
     if not in_bounds(np.array(goal_rc), grid.shape):
         return np.full(len(frontiers), np.inf)
     space = _goal_space(grid, goal_rc, frontiers, through_seen_goal_space)
-    field = field_cells(space, np.array([goal_rc]), resume="goal, unknown space")
+    field = field_cells(space, np.array([goal_rc]), cache=cache)
     return frontier_distances_cells(field, frontiers)
 
 

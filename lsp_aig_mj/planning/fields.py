@@ -10,15 +10,15 @@ paths), not the costs. Every step costs at least 1, so once the cheapest queued 
 lies in ``[k, k + 1)`` every queued cost below ``k + 1`` is final: the search settles
 a whole bucket of width 1 at a time, in any order.
 
-Resuming. That one solution also makes a field repairable: ``resume`` (a tag naming
-one kind of field) keeps the whole field of each tag and start set, and the next call
-over a changed traversable set repairs it (:func:`_repair`) instead of searching again.
+Resuming. That one solution also makes a field repairable: a :class:`FieldCache` (one
+kind of field, held by the planner or labeller that asks for it) keeps the whole field of
+each start set, and the next call over a changed traversable set repairs it
+(:func:`_repair`) instead of searching again.
 Between two replans a goal field changes at a few hundred of its ~40,000 cells, so
 the repair touches those and their neighbours only, by buckets of width 1 as a fresh
 search does (past :data:`_REPAIR_CAP` cells it gives up and the field is searched
-afresh). The last field of each tag and
-start is kept here (:data:`_KEPT`), whichever caller made it: any old field of the same
-starts gives the same new costs.
+afresh). Any old field of the same starts gives the same new costs, so a cache changes
+how long a field takes, never what it is.
 """
 
 from __future__ import annotations
@@ -36,9 +36,34 @@ from lsp_aig_mj.planning.geodesic import (
     in_grid,
 )
 
-_KEPT: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
-"""Per (tag, grid shape, start cells): the last padded passable mask and its whole field."""
-_MAX_KEPT = 48
+
+class FieldCache:
+    """Whole fields of one kind (say, the goal field through unknown space) for
+    :func:`field_cells` to repair: per (grid shape, start cells), the last padded passable
+    mask and its field, the ``max_kept`` most recently used. Its owner creates it, passes
+    it to every call for that kind of field and drops it with itself; nothing else sees it.
+    """
+
+    def __init__(self, max_kept: int = 16) -> None:
+        self.max_kept = int(max_kept)
+        self._kept: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+    def __len__(self) -> int:
+        return len(self._kept)
+
+    def clear(self) -> None:
+        """Forget every kept field (the next call searches afresh)."""
+        self._kept.clear()
+
+    def get(self, key: tuple) -> tuple[np.ndarray, np.ndarray] | None:
+        return self._kept.get(key)
+
+    def put(self, key: tuple, value: tuple[np.ndarray, np.ndarray]) -> None:
+        """Keep ``value`` under ``key`` as the newest, dropping the oldest past ``max_kept``."""
+        self._kept.pop(key, None)
+        self._kept[key] = value
+        while len(self._kept) > self.max_kept:
+            self._kept.pop(next(iter(self._kept)))
 
 
 @njit(cache=True)
@@ -248,7 +273,7 @@ def _repair(passable, old_pass, cum, starts, cap):
 
 
 def field_cells(
-    traversable: np.ndarray, starts, ends=None, end_groups=None, resume: str | None = None
+    traversable: np.ndarray, starts, ends=None, end_groups=None, cache: FieldCache | None = None
 ) -> np.ndarray:
     """Distance (cells) from the ``starts`` cells over ``traversable`` (``inf``: not reached).
 
@@ -256,17 +281,17 @@ def field_cells(
     the grid are dropped). With ``ends`` (and ``end_groups``, ids ``1..k``) the search
     stops after the bucket in which it reached the last end (a cell of every group);
     the cells it did not settle are ``inf``, and every cost below the last end's is
-    there. Without ``resume`` it searches the bounding box of the traversable cells
-    and the starts; with it, the whole field over the whole grid (``ends`` then change
-    nothing), repaired from the last field of that tag and those starts when there is
-    one (module docstring).
+    there. Without a ``cache`` it searches the bounding box of the traversable cells
+    and the starts; with one, the whole field over the whole grid (``ends`` then change
+    nothing), repaired from the field ``cache`` keeps for those starts when there is one
+    (module docstring), and kept there for the next call.
     """
     starts = np.asarray(starts, dtype=np.int64).reshape(-1, 2)
     starts = starts[in_grid(starts, traversable.shape)]
     if len(starts) == 0:
         return np.full(traversable.shape, np.inf)
     box = ((0, traversable.shape[0]), (0, traversable.shape[1]))
-    if resume is None:
+    if cache is None:
         box = bounding_box(traversable, starts)
     (r0, r1), (c0, c1) = box
     corner = np.array([r0, c0])
@@ -276,7 +301,7 @@ def field_cells(
         ends = ends[keep] - corner
         end_groups = None if end_groups is None else np.asarray(end_groups, np.int32)[keep]
     crop = traversable[r0:r1, c0:c1]
-    field = _field(crop, starts - corner, ends, end_groups, resume)
+    field = _field(crop, starts - corner, ends, end_groups, cache)
     if crop.shape == traversable.shape:
         return field
     out = np.full(traversable.shape, np.inf)
@@ -284,20 +309,22 @@ def field_cells(
     return out
 
 
-def _field(traversable: np.ndarray, starts: np.ndarray, ends, end_groups, resume) -> np.ndarray:
+def _field(
+    traversable: np.ndarray, starts: np.ndarray, ends, end_groups, cache: FieldCache | None
+) -> np.ndarray:
     """The bucket search on ``traversable`` (cells on the grid), padded by a blocked border;
-    with ``resume``, the whole field, repaired from the last one of that tag and starts."""
+    with a ``cache``, the whole field, repaired from the one it keeps for these starts."""
     rows, cols = traversable.shape
     passable = np.zeros((rows + 2, cols + 2), np.uint8)
     passable[1:-1, 1:-1] = traversable
     flat_starts = _padded_flat(starts, cols)
     passable.reshape(-1)[flat_starts] = 1
-    key = None if resume is None else (resume, passable.shape, flat_starts.tobytes())
-    kept = _KEPT.get(key) if key is not None else None
+    key = (passable.shape, flat_starts.tobytes())
+    kept = cache.get(key) if cache is not None else None
     if kept is not None and _repair(passable, kept[0], kept[1], flat_starts, _REPAIR_CAP):
         cum = kept[1]
     else:
-        if key is not None:
+        if cache is not None:
             ends = end_groups = None  # a field to keep is a whole one
         group, need = _end_groups(passable.size, cols, ends, end_groups)
         seen = np.zeros(need + 1, np.uint8)
@@ -306,14 +333,6 @@ def _field(traversable: np.ndarray, starts: np.ndarray, ends, end_groups, resume
         tent = np.full(passable.size, np.inf)
         tent[flat_starts] = 0.0
         _run(open_, tent, 0, group, need, seen, 0, cum)
-    if key is not None:
-        _keep(key, (passable, cum))  # kept as is: only copies leave this module
+    if cache is not None:
+        cache.put(key, (passable, cum))  # kept as is: only copies leave this module
     return cum[1:-1, 1:-1].copy()
-
-
-def _keep(key: tuple, value: tuple) -> None:
-    """Remember ``value`` under ``key``, dropping the oldest entry past :data:`_MAX_KEPT`."""
-    _KEPT.pop(key, None)
-    _KEPT[key] = value
-    while len(_KEPT) > _MAX_KEPT:
-        _KEPT.pop(next(iter(_KEPT)))

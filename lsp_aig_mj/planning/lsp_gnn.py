@@ -17,6 +17,7 @@ and ``R_E - V_I`` for LSP-AIG (Eq. 3).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,13 +42,40 @@ from lsp_aig_mj.planning.distances import (
     make_planning_grid,
     robot_distance_field_cells,
 )
+from lsp_aig_mj.planning.fields import FieldCache
 from lsp_aig_mj.planning.frontiers import frontier_mask
 from lsp_aig_mj.planning.lsp_search import best_ordering, select_frontiers
 from lsp_aig_mj.planning.timing import ReplanTimer
 
 if TYPE_CHECKING:
     from lsp_aig_mj.config import Scenario
+    from lsp_aig_mj.learning.graph import GraphCache
     from lsp_aig_mj.worlds import World
+
+
+@dataclass(eq=False)
+class LearnedPlannerCache:
+    """What one learned planner keeps between its replans to save work, and nothing
+    else keeps: the robot field from a cell it plans from again (a V_I label's plans on
+    revealed maps), the goal field through unknown space, and its graphs' cache (last
+    graph, thinning runs, optimistic goal field). Every replan's result is the same with
+    it warm or cleared; it is dropped with its planner and cleared on :meth:`reset`."""
+
+    robot_fields: FieldCache
+    goal_fields: FieldCache
+    graph: GraphCache
+
+    @classmethod
+    def empty(cls) -> LearnedPlannerCache:
+        from lsp_aig_mj.learning.graph import GraphCache
+
+        return cls(FieldCache(), FieldCache(), GraphCache())
+
+    def clear(self) -> None:
+        """Forget everything kept (the next replan computes afresh)."""
+        self.robot_fields.clear()
+        self.goal_fields.clear()
+        self.graph.clear()
 
 
 @register_planner("lsp_gnn")
@@ -92,6 +120,8 @@ class LspGnnPlanner(Planner):
         self._last_outputs: tuple = (None, None, None)
         """``(graph, lsp outputs, V_I)`` of the last forward passes."""
         self.estimates: dict[int, dict[str, float]] = {}
+        self.cache = LearnedPlannerCache.empty()
+        """This planner's own kept fields, thinning runs and last graph."""
         self.timer = ReplanTimer()
         """Where the last replan's time went (:data:`~lsp_aig_mj.planning.timing.PARTS`)."""
 
@@ -124,6 +154,7 @@ class LspGnnPlanner(Planner):
         self.estimates = {}
         self._last_choice = None
         self._last_outputs = (None, None, None)
+        self.cache.clear()
 
     def estimate(
         self, partial_map: PartialMap, frontiers, goal_xy_m, robot_xy_m, planning_grid=None
@@ -134,7 +165,7 @@ class LspGnnPlanner(Planner):
 
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
-            planning_grid=planning_grid, **self.graph_params,
+            planning_grid=planning_grid, cache=self.cache.graph, **self.graph_params,
         )  # fmt: skip
         self.timer.lap("graph")
         if graph is self._last_outputs[0]:
@@ -175,7 +206,7 @@ class LspGnnPlanner(Planner):
         robot_rc, goal_rc = robot_goal_cells(robot_xy_m, goal_xy_m, res)
         self.timer.lap("frontiers")
         # From the same cell again (a V_I label's plans on revealed maps): resume the field.
-        again = "robot, known space" if robot_rc == self._last_robot_rc else None
+        again = self.cache.robot_fields if robot_rc == self._last_robot_rc else None
         self._last_robot_rc = robot_rc
         robot_field = robot_distance_field_cells(grid, robot_rc, again)
         goal_cell = attach_cell(grid.known_traversable, grid.passable, goal_rc)
@@ -252,13 +283,16 @@ class LspGnnPlanner(Planner):
         self.timer.lap("search")
         return chosen, float(result.cost), values
 
-    @staticmethod
-    def _reachable(grid, goal_rc, robot_field, frontiers) -> tuple[list, np.ndarray, np.ndarray]:
+    def _reachable(
+        self, grid, goal_rc, robot_field, frontiers
+    ) -> tuple[list, np.ndarray, np.ndarray]:
         """The frontiers both the robot (known space) and the goal (unknown space) reach,
         with those distances in metres."""
         res = grid.resolution_m
         d_robot = frontier_distances_cells(robot_field, frontiers) * res
-        d_goal = goal_frontier_distances_cells(grid, goal_rc, frontiers, True) * res
+        d_goal = goal_frontier_distances_cells(
+            grid, goal_rc, frontiers, True, cache=self.cache.goal_fields
+        ) * res
         ok = np.isfinite(d_robot) & np.isfinite(d_goal)
         return [f for f, k in zip(frontiers, ok, strict=True) if k], d_robot[ok], d_goal[ok]
 
