@@ -196,6 +196,19 @@ def _repair(passable, old_pass, cum, starts, cap):
     nxt = np.empty(8 * cap + 64, np.int64)
     cell = np.empty(8 * cap + 64, np.int64)
     queued = np.zeros(flat_pass.size, np.uint8)
+    pops, lost, opened = _lose(changed, flat_pass, flat_cum, is_start, offs, queued, head, nxt,
+                               cell, top, cap)  # fmt: skip
+    if pops < 0:
+        return False
+    return _settle(lost, opened, flat_pass, flat_cum, offs, queued, head, nxt, cell, buckets,
+                   cap - pops)  # fmt: skip
+
+
+@njit(cache=True)
+def _lose(changed, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, top, cap):
+    """Step 1 of :func:`_repair`: take the costs away that the ``changed`` cells no longer
+    give; returns the cells popped (``-1``: past ``cap`` or out of entries), the cells that
+    lost their cost and those that became passable. Leaves every bucket empty."""
     used = 0
     lost = []
     opened = []
@@ -207,7 +220,7 @@ def _repair(passable, old_pass, cum, starts, cap):
             used = _drop(p, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
                          top)  # fmt: skip
             if used < 0:
-                return False
+                return -1, lost, opened
     pops = 0
     for b in range(np.int64(top) + 1):
         while head[b] >= 0:
@@ -216,7 +229,7 @@ def _repair(passable, old_pass, cum, starts, cap):
             c = cell[e]
             pops += 1
             if pops > cap:
-                return False
+                return -1, lost, opened
             cost = flat_cum[c]
             given = False
             for m in range(8):
@@ -229,7 +242,15 @@ def _repair(passable, old_pass, cum, starts, cap):
             used = _drop(c, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
                          top)  # fmt: skip
             if used < 0:
-                return False
+                return -1, lost, opened
+    return pops, lost, opened
+
+
+@njit(cache=True)
+def _settle(lost, opened, flat_pass, flat_cum, offs, queued, head, nxt, cell, buckets, cap):
+    """Step 2 of :func:`_repair`: the ``lost`` and ``opened`` cells take the least
+    ``cost + step`` of their neighbours, and Dial's buckets from those lower what they can;
+    False past ``cap`` pops, out of entries, or at a cost past ``buckets``."""
     used = 0
     done = queued  # reused: 2 marks a cell settled in this phase
     for group in (lost, opened):
@@ -246,6 +267,7 @@ def _repair(passable, old_pass, cum, starts, cap):
                 used = _push(head, nxt, cell, used, np.int64(best), p)
                 if used < 0:
                     return False
+    pops = 0
     for b in range(buckets):
         while head[b] >= 0:
             e = head[b]
