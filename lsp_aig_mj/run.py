@@ -232,13 +232,13 @@ def run_trials(
     args: argparse.Namespace, scenario: Scenario, planner: str, seeds: list[int], out: Path
 ) -> int:
     """One trial per seed; the exit code."""
-    from lsp_aig_mj.trial import STOP, TrialSpec, run_trial, trial_dir
+    from lsp_aig_mj.trial import StopRequest, TrialSpec, run_trial, trial_dir
     from lsp_aig_mj.trial.pacing import ProgressBar
 
-    STOP.clear()
+    stop = StopRequest()
 
     def _stop(signum, frame):  # noqa: ARG001
-        STOP.set()
+        stop.set()
 
     all_ok = True
     for seed in seeds:
@@ -258,10 +258,10 @@ def run_trials(
         # From here a signal ends the trial as "interrupted", its log finished.
         signal.signal(signal.SIGINT, _stop)
         signal.signal(signal.SIGTERM, _stop)
-        summary = run_trial(spec, observers=[bar])
+        summary = run_trial(spec, observers=[bar], stop=stop)
         all_ok &= bool(summary["success"])
         print(json.dumps(summary) if args.json else summary_line(summary, spec.out_dir), flush=True)
-        if STOP.is_set():
+        if stop.is_set():
             return EXIT_INTERRUPTED
     return 0 if all_ok else 1
 

@@ -34,7 +34,6 @@ from lsp_aig_mj.eval.runner import (
     BACKENDS,
     TrialJob,
     planner_trials,
-    request_stop,
     run_batch,
     trial_path,
 )
@@ -253,11 +252,14 @@ def run_trials(plan: EvalPlan, progress: bool):
             shutil.rmtree(trial_dir)
     write_text_atomic(out / "scenario.json", json.dumps(plan.record, indent=1))
     jobs = make_jobs(plan)
+    from lsp_aig_mj.trial import StopRequest
+
+    stop = StopRequest()  # the batch stops submitting; running trials end as interrupted
     saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     for s in saved:
-        signal.signal(s, lambda signum, frame: request_stop())
+        signal.signal(s, lambda signum, frame: stop.set())
     try:
-        batch = run_batch(jobs, plan.workers, plan.backend, plan.address, progress)
+        batch = run_batch(jobs, plan.workers, plan.backend, plan.address, progress, stop)
     finally:
         for s, handler in saved.items():
             signal.signal(s, handler)

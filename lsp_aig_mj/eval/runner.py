@@ -7,9 +7,10 @@ with the traceback) and the batch goes on.
 
 :func:`run_batch` skips trials whose ``summary.json`` exists and is not
 ``interrupted``, keeps at most as many trials in flight as there are workers,
-and after :func:`request_stop` (the CLI's SIGINT/SIGTERM handler) submits no
-more: running trials end as ``interrupted`` (:data:`lsp_aig_mj.trial.STOP` is
-set in every worker) and the next batch reruns them.
+and once its :class:`~lsp_aig_mj.trial.StopRequest` is set (by the CLI's SIGINT/SIGTERM
+handler, an interrupted trial or a dead worker) submits no more: running trials end as
+``interrupted`` (each pool worker sets its own request when the batch stops or a signal
+reaches it) and the next batch reruns them.
 
 Backends: ``workers == 1`` runs in this process; ``process`` is a spawn-context
 :class:`~concurrent.futures.ProcessPoolExecutor` whose workers pin BLAS/torch
@@ -30,15 +31,21 @@ from collections.abc import Iterable
 from concurrent import futures
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lsp_aig_mj.config import Scenario
 from lsp_aig_mj.files import write_json_atomic
 from lsp_aig_mj.workers import one_thread_children, pin_threads, ray_capacity, start_ray
 
+if TYPE_CHECKING:
+    from lsp_aig_mj.trial import StopRequest
+
 BACKENDS = ("process", "ray")
 INTERRUPTED = "interrupted"
+"""``Termination.INTERRUPTED`` (:mod:`lsp_aig_mj.trial.termination`; not imported here:
+the trial package imports MuJoCo)."""
 CRASHED = "crashed"
-_STOP_SUBMITTING = threading.Event()
+"""``Termination.CRASHED``."""
 
 
 @dataclass(frozen=True)
@@ -94,11 +101,12 @@ def _stub_summary(job: TrialJob, termination: str, wall_s: float, error: str = "
     return summary | ({"error": error} if error else {})
 
 
-def run_job(job: TrialJob) -> dict:
-    """Run one trial; a crash becomes a ``crashed`` summary on disk instead of an exception."""
+def run_job(job: TrialJob, stop: StopRequest | None = None) -> dict:
+    """Run one trial; a crash becomes a ``crashed`` summary on disk instead of an exception.
+    ``stop``: the request that ends it as ``interrupted`` (already set: it does not start)."""
     from lsp_aig_mj import trial
 
-    if trial.STOP.is_set():
+    if stop is not None and stop.is_set():
         return _stub_summary(job, INTERRUPTED, 0.0)
     out = Path(job.out_dir)
     spec = trial.TrialSpec(
@@ -107,7 +115,7 @@ def run_job(job: TrialJob) -> dict:
     (out / "error.txt").unlink(missing_ok=True)  # from an earlier crash of this trial
     t0 = time.perf_counter()
     try:
-        return trial.run_trial(spec)
+        return trial.run_trial(spec, stop=stop)
     except Exception as err:  # a failed trial is a result
         summary = _stub_summary(
             job, CRASHED, time.perf_counter() - t0, f"{type(err).__name__}: {err}"
@@ -121,28 +129,35 @@ def run_job(job: TrialJob) -> dict:
     return summary
 
 
-def request_stop() -> None:
-    """Submit no more trials; trials running in this process end as ``interrupted``."""
-    from lsp_aig_mj import trial
-
-    _STOP_SUBMITTING.set()
-    trial.STOP.set()
-
-
 # --------------------------------------------------------------------------- backends
 
 
+_WORKER_STOP: StopRequest | None = None
+"""In a pool worker process, the stop request its trials run with (made by
+:func:`_init_pool_worker`: a task cannot be handed an object of the worker's own);
+``None`` in every other process."""
+
+
 def _init_pool_worker(stop_event, use_torch: bool) -> None:
-    """Pool worker start: one thread each; a signal or the parent's stop event sets STOP."""
+    """Pool worker start: one thread each; its own stop request, which a signal or the
+    parent's stop event sets."""
+    global _WORKER_STOP
     pin_threads(use_torch)
-    from lsp_aig_mj import trial
+    from lsp_aig_mj.trial import StopRequest
+
+    stop = _WORKER_STOP = StopRequest()
 
     def _stop(signum, frame):  # noqa: ARG001
-        trial.STOP.set()
+        stop.set()
 
     signal.signal(signal.SIGINT, _stop)
     signal.signal(signal.SIGTERM, _stop)
-    threading.Thread(target=lambda: (stop_event.wait(), trial.STOP.set()), daemon=True).start()
+    threading.Thread(target=lambda: (stop_event.wait(), stop.set()), daemon=True).start()
+
+
+def _pool_run_job(job: TrialJob) -> dict:
+    """:func:`run_job` in a pool worker, with the worker's stop request."""
+    return run_job(job, _WORKER_STOP)
 
 
 class _Pool:
@@ -160,7 +175,7 @@ class _Pool:
         self.capacity = workers
 
     def submit(self, job: TrialJob) -> futures.Future:
-        return self._pool.submit(run_job, job)
+        return self._pool.submit(_pool_run_job, job)
 
     def wait(self, pending: set, timeout_s: float) -> tuple[set, set]:
         return futures.wait(pending, timeout_s, return_when=futures.FIRST_COMPLETED)
@@ -177,19 +192,21 @@ class _Pool:
 
 
 class _Serial(_Pool):
-    """Trials in this process, one after the other (``workers == 1``)."""
+    """Trials in this process, one after the other (``workers == 1``), with the batch's
+    own stop request."""
 
-    def __init__(self, use_torch: bool) -> None:
+    def __init__(self, use_torch: bool, stop: StopRequest) -> None:
         pin_threads(use_torch)
         self.capacity = 1
+        self._stop = stop
 
     def submit(self, job: TrialJob) -> futures.Future:
         fut: futures.Future = futures.Future()
-        fut.set_result(run_job(job))
+        fut.set_result(run_job(job, self._stop))
         return fut
 
     def stop(self) -> None:
-        request_stop()
+        self._stop.set()
 
     def close(self) -> None:
         pass
@@ -240,12 +257,12 @@ class _Ray:
             self._ray.shutdown()
 
 
-def _backend(name: str, workers: int, address: str | None, use_torch: bool):
+def _backend(name: str, workers: int, address: str | None, use_torch: bool, stop: StopRequest):
     if name == "ray":
         return _Ray(workers, address)
     if name != "process":
         raise ValueError(f"unknown backend {name!r} (known: {', '.join(BACKENDS)})")
-    return _Serial(use_torch) if workers == 1 else _Pool(workers, use_torch)
+    return _Serial(use_torch, stop) if workers == 1 else _Pool(workers, use_torch)
 
 
 # --------------------------------------------------------------------------- the batch
@@ -257,15 +274,18 @@ def run_batch(
     backend: str = "process",
     address: str | None = None,
     progress: bool = True,
+    stop: StopRequest | None = None,
 ) -> BatchResult:
-    """Run every unfinished job; returns every finished summary (run now or before)."""
+    """Run every unfinished job; returns every finished summary (run now or before).
+
+    ``stop``: the caller's request to stop the batch (its signal handlers set it); the
+    batch sets it too when a trial was interrupted or a worker died."""
     from tqdm import tqdm
 
-    from lsp_aig_mj import trial
+    from lsp_aig_mj.trial import StopRequest
 
     t0 = time.perf_counter()
-    _STOP_SUBMITTING.clear()
-    trial.STOP.clear()
+    stop = StopRequest() if stop is None else stop
     result = BatchResult()
     jobs = list(jobs)
     todo = _unfinished(jobs, result)
@@ -273,9 +293,10 @@ def run_batch(
                disable=not progress, dynamic_ncols=True)  # fmt: skip
     try:
         if todo:
-            engine = _backend(backend, workers, address, any(job.use_torch for job in todo))
+            use_torch = any(job.use_torch for job in todo)
+            engine = _backend(backend, workers, address, use_torch, stop)
             try:
-                _drive(engine, todo, result, bar)
+                _drive(engine, todo, result, bar, stop)
             finally:
                 engine.close()
     finally:
@@ -297,14 +318,14 @@ def _unfinished(jobs: list[TrialJob], result: BatchResult) -> list[TrialJob]:
     return todo
 
 
-def _drive(engine, todo: list[TrialJob], result: BatchResult, bar) -> None:
+def _drive(engine, todo: list[TrialJob], result: BatchResult, bar, stop: StopRequest) -> None:
     """Keep the engine full until every job is done or a stop is asked for (SIGINT/SIGTERM,
     an interrupted trial, a dead worker): then submit no more and collect the running."""
     queue = iter(todo)
     pending: set = set()
     stopped = False
     while True:
-        if _STOP_SUBMITTING.is_set() and not stopped:
+        if stop.is_set() and not stopped:
             stopped = result.interrupted = True
             engine.stop()
         while not stopped and len(pending) < engine.capacity:
@@ -316,20 +337,20 @@ def _drive(engine, todo: list[TrialJob], result: BatchResult, bar) -> None:
             return
         done, pending = engine.wait(pending, 0.25)
         for handle in done:
-            _collect(engine, handle, result, bar)
+            _collect(engine, handle, result, bar, stop)
 
 
-def _collect(engine, handle, result: BatchResult, bar) -> None:
+def _collect(engine, handle, result: BatchResult, bar, stop: StopRequest) -> None:
     """One finished handle into ``result``; an interrupted trial or a dead worker asks the
     batch to stop submitting (the trial is redone by the next run)."""
     try:
         summary = engine.result(handle)
     except Exception as err:  # a dead worker: stop, resume later
         result.error = f"{type(err).__name__}: {err} (rerun to resume)"
-        _STOP_SUBMITTING.set()
+        stop.set()
         return
     if summary.get("termination") == INTERRUPTED:
-        _STOP_SUBMITTING.set()
+        stop.set()
         return
     result.summaries[(summary["planner"], summary["seed"])] = summary
     result.ran += 1

@@ -7,13 +7,15 @@ the observers' ``on_scan`` (the map-room reveal happens there); replan at
 and call ``on_plan``; move one tick (:mod:`lsp_aig_mj.trial.movers`), add the
 distance moved to the cost and call ``on_tick``. The trial ends when the robot
 is within ``goal_tolerance_m`` of the goal, at ``max_sim_time_s``, when
-recoveries give up, or when interrupted (SIGINT/SIGTERM set :data:`STOP`).
+recoveries give up, or when interrupted: the conditions are named in
+:mod:`lsp_aig_mj.trial.termination`, and a caller that wants to stop trials (``run``,
+``eval``: their SIGINT/SIGTERM handlers) hands :func:`run_trial` a
+:class:`~lsp_aig_mj.trial.termination.StopRequest` and sets it.
 """
 
 from __future__ import annotations
 
 import platform
-import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,10 +37,8 @@ from lsp_aig_mj.trial.log import TrialLog
 from lsp_aig_mj.trial.movers import MOVERS, Mover
 from lsp_aig_mj.trial.observers import TrialClock, TrialObserver, TrialState, WorldEvents
 from lsp_aig_mj.trial.pacing import RealtimePacer
+from lsp_aig_mj.trial.termination import StopRequest, Termination
 from lsp_aig_mj.worlds import generate
-
-STOP = threading.Event()
-"""Set by the signal handlers of ``run``/``eval``: the trial ends as ``interrupted``."""
 
 
 @dataclass(frozen=True)
@@ -62,9 +62,13 @@ def trial_dir(out_root: Path, scenario: Scenario, planner: str, seed: int) -> Pa
 
 
 def setup(
-    spec: TrialSpec, planner: Planner | None = None, extra: Sequence[TrialObserver] = ()
+    spec: TrialSpec,
+    planner: Planner | None = None,
+    extra: Sequence[TrialObserver] = (),
+    stop: StopRequest | None = None,
 ) -> tuple[TrialState, Mover]:
-    """World -> sim -> partial map -> planner -> mover -> observers, for ``spec``."""
+    """World -> sim -> partial map -> planner -> mover -> observers, for ``spec``; ``stop``:
+    the caller's request that ends the trial as ``interrupted`` once set (none: never)."""
     sc = spec.scenario
     world = generate(sc.environment.name, spec.seed, **sc.environment.params)
     rng = np.random.default_rng(spec.seed)  # the lidar's noise
@@ -83,6 +87,7 @@ def setup(
         observers=(
             log, WorldEvents(world), *([RealtimePacer()] if sc.logging.realtime else []), *extra
         ),
+        stop=StopRequest() if stop is None else stop,
     )
     return state, MOVERS[spec.mode](sc)
 
@@ -91,11 +96,11 @@ def step(state: TrialState, mover: Mover, tick: int) -> bool:
     """One control tick; False when the trial has ended (``state.termination`` says why)."""
     sc, sim, clock = state.scenario, state.sim, state.clock
     t, pose = sim.time_s, sim.pose()
-    if STOP.is_set():
-        state.termination = "interrupted"
+    if state.stop.is_set():
+        state.termination = Termination.INTERRUPTED
         return False
     if np.hypot(*(pose.xy - state.goal_xy_m)) <= sc.controller.goal_tolerance_m:
-        state.termination = "goal_reached"
+        state.termination = Termination.GOAL_REACHED
         return False
     if tick % clock.ticks_per_scan == 0:
         scan = sim.scan()
@@ -112,7 +117,7 @@ def step(state: TrialState, mover: Mover, tick: int) -> bool:
         _replan(state, mover, t, pose)
     before_xy = pose.xy
     if not mover.move(state, t, pose):
-        state.termination = "stuck"
+        state.termination = Termination.STUCK
         return False
     after = sim.pose()
     state.cost_m += float(np.hypot(*(after.xy - before_xy)))
@@ -148,18 +153,21 @@ def run_trial(
     spec: TrialSpec,
     planner: Planner | None = None,
     observers: Sequence[TrialObserver] = (),
+    stop: StopRequest | None = None,
 ) -> dict:
     """Run one trial to its end; write ``run.mcap``, then ``summary.json``; return the summary.
 
     ``planner`` replaces the one ``spec.planner`` names and ``observers`` watch
-    the trial beside the log and the world events (data generation uses both).
+    the trial beside the log and the world events (data generation uses both). Setting
+    ``stop`` (from a signal handler, say) ends the trial as ``interrupted`` at its next
+    tick, with its log and summary written as for any other ending.
     """
     wall_start = time.perf_counter()
     out = Path(spec.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     summary_path = out / "summary.json"
     summary_path.unlink(missing_ok=True)  # a rerun must not trust the old result while it runs
-    state, mover = setup(spec, planner, observers)
+    state, mover = setup(spec, planner, observers, stop)
     try:
         for tick in range(state.clock.max_ticks):
             if not step(state, mover, tick):
@@ -167,7 +175,7 @@ def run_trial(
         summary = build_summary(spec, state, mover, time.perf_counter() - wall_start)
         state.emit(state.sim.time_s, f"termination: {state.termination}", kind="termination")
     except BaseException:
-        _close(state, {"termination": "crashed"})
+        _close(state, {"termination": Termination.CRASHED.value})
         raise
     _close(state, summary)
     write_json_atomic(summary_path, summary)
@@ -191,8 +199,8 @@ def build_summary(spec: TrialSpec, state: TrialState, mover: Mover, wall_time_s:
         "environment": sc.environment.name,
         "planner": spec.planner,
         "seed": spec.seed,
-        "success": state.termination == "goal_reached",
-        "termination": state.termination,
+        "success": state.termination == Termination.GOAL_REACHED,
+        "termination": str(state.termination),
         "cost_m": round(state.cost_m, 6),
         "cost_cells": round(state.cost_m / world.resolution_m, 3),
         "sim_time_s": round(sim.time_s, 3),

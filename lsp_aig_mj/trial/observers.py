@@ -21,6 +21,7 @@ from lsp_aig_mj.mapping import PartialMap, Scan
 from lsp_aig_mj.planning import Plan, Planner
 from lsp_aig_mj.sim import Pose2D, Sim
 from lsp_aig_mj.sim.events import CueMilestones, RegionWatcher
+from lsp_aig_mj.trial.termination import StopRequest, Termination
 from lsp_aig_mj.worlds import World
 
 
@@ -80,7 +81,8 @@ class TrialObserver:
 
 @dataclass(eq=False)
 class TrialState:
-    """One running trial: what it is made of and its running totals."""
+    """One running trial: what it is made of, its running totals, and the caller's
+    :class:`~lsp_aig_mj.trial.termination.StopRequest` (``stop``; never set by default)."""
 
     scenario: Scenario
     world: World
@@ -95,7 +97,8 @@ class TrialState:
     replan_ms: list[float] = field(default_factory=list)
     cost_m: float = 0.0
     map_revealed: bool = False
-    termination: str = "timeout"
+    termination: Termination = Termination.TIMEOUT
+    stop: StopRequest = field(default_factory=StopRequest)
 
     @property
     def goal_xy_m(self) -> np.ndarray:
