@@ -259,10 +259,10 @@ def test_killed_batch_resumes_without_losing_or_redoing_trials(jint, tmp_path):
 def test_crashing_trial_is_recorded_and_the_batch_goes_on(jint, tmp_path, monkeypatch):
     real = trial.run_trial
 
-    def flaky(spec):
+    def flaky(spec, stop=None):
         if spec.seed == 10001:
             raise RuntimeError("boom")
-        return real(spec)
+        return real(spec, stop=stop)
 
     monkeypatch.setattr(trial, "run_trial", flaky)
     out = tmp_path / "out"

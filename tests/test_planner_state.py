@@ -55,15 +55,20 @@ def _revealed(partial_map, world):
     return revealed
 
 
-def _replans(planner, world, inputs, cold: bool) -> list:
+def _replans(planner, world, inputs, cold: bool, graphs: list | None = None, first: int = 0):
     """The planner's plans over ``inputs``, each followed by a plan from the same cell on a
-    revealed map; ``cold``: its cache cleared before every plan."""
+    revealed map (every third input is planned twice first: the same map again);
+    ``cold``: its cache cleared before every plan; ``graphs``: gets each plan's graph;
+    ``first``: the index of ``inputs[0]`` in the trial's inputs."""
     plans = []
-    for partial_map, robot_xy in inputs:
-        for pmap in (partial_map, _revealed(partial_map, world)):
+    for k, (partial_map, robot_xy) in enumerate(inputs, first):
+        maps = [partial_map] * (2 if k % 3 == 0 else 1) + [_revealed(partial_map, world)]
+        for pmap in maps:
             if cold:
                 planner.cache.clear()
             plans.append(planner.plan(pmap, robot_xy, world.goal_xy_m))
+            if graphs is not None:
+                graphs.append(planner._last_outputs[0])
     return plans
 
 
@@ -84,11 +89,16 @@ def test_replans_are_the_same_with_a_warm_cache_and_a_cold_one(trial_inputs):
     warm one did keep (and reuse) fields, thinning runs and graphs."""
     scenario, world, inputs = trial_inputs
     warm, cold = _planner(scenario, world), _planner(scenario, world)
-    warm_plans = _replans(warm, world, inputs, cold=False)
-    cold_plans = _replans(cold, world, inputs, cold=True)
+    warm_graphs, cold_graphs = [], []
+    warm_plans = _replans(warm, world, inputs, cold=False, graphs=warm_graphs)
+    cold_plans = _replans(cold, world, inputs, cold=True, graphs=cold_graphs)
     assert sum(p.chosen_frontier_id is not None for p in warm_plans) >= 4
     for a, b in zip(warm_plans, cold_plans, strict=True):
         _same(a, b)
+    # The same map planned twice: the warm planner's graph comes back, the cold one's is new.
+    again = [k for k in range(1, len(warm_graphs)) if warm_graphs[k] is not None
+             and warm_graphs[k] is warm_graphs[k - 1]]  # fmt: skip
+    assert again and not any(cold_graphs[k] is cold_graphs[k - 1] for k in again)
     kept = warm.cache
     assert len(kept.robot_fields) and len(kept.goal_fields)
     assert len(kept.graph.runs) and len(kept.graph.goal_fields) and kept.graph.last is not None
@@ -112,13 +122,15 @@ def test_two_planners_in_one_process_share_no_cache_state(trial_inputs):
     c = _planner(scenario, world)
     later = inputs[len(inputs) // 2 :]
     b_alone = _replans(_planner(scenario, world), world, later, cold=False)
-    for k, (pmap, xy) in enumerate(later):
-        _same(b.plan(pmap, xy, world.goal_xy_m), b_alone[2 * k])
-        _same(b.plan(_revealed(pmap, world), xy, world.goal_xy_m), b_alone[2 * k + 1])
-        if k < len(alone) // 2:
-            pm_a, xy_a = inputs[k]
-            _same(c.plan(pm_a, xy_a, world.goal_xy_m), alone[2 * k])
-            _same(c.plan(_revealed(pm_a, world), xy_a, world.goal_xy_m), alone[2 * k + 1])
+    b_plans, c_plans = [], []
+    for k in range(len(later)):
+        b_plans += _replans(b, world, later[k : k + 1], cold=False, first=k)
+        if k < len(inputs) // 2:
+            c_plans += _replans(c, world, inputs[k : k + 1], cold=False, first=k)
+    for got, want in zip(b_plans, b_alone, strict=True):
+        _same(got, want)
+    for got, want in zip(c_plans, alone, strict=True):
+        _same(got, want)
 
 
 def test_the_cache_is_dropped_on_reset(trial_inputs):
