@@ -82,7 +82,7 @@ def signals_deferred() -> Iterator[None]:
         return
     pending: list[int] = []
     saved = {s: signal.signal(s, lambda signum, frame: pending.append(signum))
-             for s in (signal.SIGINT, signal.SIGTERM)}  # fmt: skip
+             for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
@@ -103,7 +103,7 @@ def run_command(main: Callable[[list[str] | None], int], argv: list[str] | None 
     except KeyboardInterrupt as err:
         name = err.signal_name if isinstance(err, Interrupted) else "SIGINT"
         print(f"interrupted ({name}): stopped before finishing; completed outputs are kept",
-              file=sys.stderr)  # fmt: skip
+              file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         _quiet_stdout()

@@ -156,7 +156,7 @@ def _draw_subgoals(ax, log: RunLog) -> None:
     ax.scatter(xs, ys, s=46, c="limegreen", edgecolors="black", zorder=5, label="subgoals")
     for k, (first, _, _) in enumerate(runs):
         ax.annotate(f"{k + 1}:F{first.frontier_id}", (first.x_m, first.y_m), fontsize=7,
-                    xytext=(4, 4), textcoords="offset points", zorder=6)  # fmt: skip
+                    xytext=(4, 4), textcoords="offset points", zorder=6)
 
 
 def _title(log: RunLog) -> str:

@@ -59,7 +59,7 @@ RECIPES = {
                                "scenarios/train/parallel_blocked_lsp.yaml",
                                "scenarios/train/parallel_blocked_voi.yaml",
                                "naive,lsp_gnn,lsp_aig,map_seeker"),
-}  # fmt: skip
+}
 ENVIRONMENTS = tuple(RECIPES)
 
 
@@ -127,7 +127,7 @@ def _datagen(kind: str, scenario_file: str, seeds: str, data: Path, base_argv: l
     from lsp_aig_mj.datagen.__main__ import main as datagen_main
 
     _step(f"datagen {kind}", [scenario_file, *base_argv, "--seeds", seeds, "--out", str(data)],
-          datagen_main)  # fmt: skip
+          datagen_main)
 
 
 def _train(kind: str, config: str, root: Path, model: Path, steps: int | None) -> None:
@@ -137,13 +137,13 @@ def _train(kind: str, config: str, root: Path, model: Path, steps: int | None) -
     cfg = _train_config(config, root / f"data/{kind}", model, steps, root / f"train_{kind}.yaml")
     if not model.exists():
         _step(f"train {kind}", [cfg, *([] if sys.stderr.isatty() else ["--no-progress"])],
-              train.main)  # fmt: skip
+              train.main)
 
 
 def reproduce_env(
     env: str, profile_name: str, profile: Profile, out_root: Path, workers: int,
     backend: str = "process", address: str | None = None,
-) -> dict:  # fmt: skip
+) -> dict:
     from lsp_aig_mj.eval.__main__ import main as eval_main
 
     recipe = RECIPES[env]
@@ -156,7 +156,7 @@ def reproduce_env(
     # The steps' own progress bars show when a person watches (stderr is a terminal).
     w = ["--workers", str(workers), "--backend", backend,
          *(["--address", address] if address else []),
-         *([] if sys.stderr.isatty() else ["--no-progress"])]  # fmt: skip
+         *([] if sys.stderr.isatty() else ["--no-progress"])]
     t0, times = time.perf_counter(), {}
 
     def lap(name: str) -> None:
@@ -167,14 +167,14 @@ def reproduce_env(
     _train("lsp", recipe.lsp_config, root, lsp_model, profile.lsp_steps)
     lap("train_lsp_s")
     _datagen("voi", scenario_file, seeds.voi, root / "data/voi",
-             ["--labels", "voi", "--model", str(lsp_model), *w])  # fmt: skip
+             ["--labels", "voi", "--model", str(lsp_model), *w])
     lap("datagen_voi_s")
     _train("voi", recipe.voi_config, root, voi_model, profile.voi_steps)
     lap("train_voi_s")
     _step("eval", [scenario_file, "--planners", recipe.planners, "--seeds", seeds.eval,
                    "--out", str(root / "eval"), "--set", f"planner.models.lsp={lsp_model}",
                    "--set", f"planner.models.voi={voi_model}", "--set", "logging.enabled=false",
-                   *w], eval_main)  # fmt: skip
+                   *w], eval_main)
     lap("eval_s")
     summary = _summary(env, profile_name, seeds, root, time.perf_counter() - t0, times)
     (root / "reproduce.json").write_text(json.dumps(summary, indent=2) + "\n")
@@ -182,7 +182,7 @@ def reproduce_env(
 
 
 def _summary(env: str, profile_name: str, seeds: Seeds, root: Path, wall_s: float,
-             times: dict[str, float]) -> dict:  # fmt: skip
+             times: dict[str, float]) -> dict:
     """What ``reproduce.json`` records: the seeds each step used and the step times."""
     return {
         "environment": env,
@@ -193,7 +193,7 @@ def _summary(env: str, profile_name: str, seeds: Seeds, root: Path, wall_s: floa
         "wall_time_s": round(wall_s, 1),
         "step_times_s": {k: round(v, 1) for k, v in times.items()},
         "table": str(root / "eval" / "table.md"),
-    }  # fmt: skip
+    }
 
 
 def _parse_args(argv: list[str] | None):
@@ -235,10 +235,10 @@ def main(argv: list[str] | None = None) -> int:
     for env in envs:
         try:
             s = reproduce_env(env, args.profile, profile, Path(args.out), args.workers,
-                              args.backend, args.address)  # fmt: skip
+                              args.backend, args.address)
         except StepFailedError as err:  # finished steps and trials are kept: a rerun resumes
             print(f"error: reproduce {env}: {err}; rerun the same command to resume",
-                  file=sys.stderr)  # fmt: skip
+                  file=sys.stderr)
             return 1
         print(f"[reproduce] {env} ({args.profile}): {s['wall_time_s']:.0f} s -> {s['table']}")
         print(Path(s["table"]).read_text())

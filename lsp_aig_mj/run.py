@@ -78,7 +78,7 @@ def planners_epilog() -> str:
     from lsp_aig_mj.planning import PLANNERS
 
     lines = [f"  {name:<11} {plain_text(cls.__doc__.strip().splitlines()[0])}"
-             for name, cls in sorted(PLANNERS.items())]  # fmt: skip
+             for name, cls in sorted(PLANNERS.items())]
     return "planners (--planner; the default is the scenario's planner.name):\n" + "\n".join(
         lines
     )
@@ -117,7 +117,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--realtime", action="store_true",
                    help="pace simulation to wall time (default: as fast as it runs)")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
-    return p.parse_args(argv)  # fmt: skip
+    return p.parse_args(argv)
 
 
 def validate(args: argparse.Namespace) -> tuple[Scenario, str, list[int], Path]:

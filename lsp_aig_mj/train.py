@@ -57,12 +57,12 @@ def git_commit() -> str:
         out = subprocess.run(
             ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
             cwd=Path(__file__).resolve().parent,
-        )  # fmt: skip
+        )
         # Code and configs only: models being retrained do not make the code dirty.
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no", "--", ":/", ":!/models"],
             capture_output=True, text=True, cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()  # fmt: skip
+        ).stdout.strip()
         return out.stdout.strip() + ("-dirty" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--device", default="cpu", choices=("auto", "cpu", "cuda"),
                         help="where to train (auto: CUDA when present); the card records it")
-    args = parser.parse_args(argv)  # fmt: skip
+    args = parser.parse_args(argv)
     try:
         cfg = load_config(args.config)
         from lsp_aig_mj.learning.training import resolve_device
@@ -123,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     val = [to_data(g) for s, g in samples if s in val_seeds]
     arch = architecture(cfg, int(samples[0][1]["x"].shape[1]))
     model, metrics = fit(train, val, arch, settings(cfg), progress=not args.no_progress,
-                         device=device)  # fmt: skip
+                         device=device)
     manifest = read_manifest(Path(cfg.data))
     card = model_card(cfg, args.config, manifest, train, val, val_seeds, metrics)
     save_model(model, Path(cfg.out), {**card, "torch": torch.__version__})
@@ -143,7 +143,7 @@ def architecture(cfg: TrainConfig, in_features: int) -> Architecture:
     return Architecture(
         kind=cfg.kind, hidden=cfg.hidden, layers=cfg.layers, heads=cfg.heads, context=cfg.context,
         in_features=in_features,
-    )  # fmt: skip
+    )
 
 
 def settings(cfg: TrainConfig) -> TrainSettings:
@@ -154,7 +154,7 @@ def settings(cfg: TrainConfig) -> TrainSettings:
         steps=cfg.steps, batch_size=cfg.batch_size, lr=cfg.lr, lr_decay_every=cfg.lr_decay_every,
         lr_decay=cfg.lr_decay, val_fraction=cfg.val_fraction, seed=cfg.seed,
         vi_loss=cfg.vi_loss,
-    )  # fmt: skip
+    )
 
 
 def model_card(

@@ -52,7 +52,7 @@ def start_ray(workers: int, address: str | None) -> bool:
     handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     # "local": a fresh cluster even when `ray start` left one running on this host.
     ray.init(address=address or "local", num_cpus=None if address else workers,
-             include_dashboard=False, log_to_driver=False)  # fmt: skip
+             include_dashboard=False, log_to_driver=False)
     for s, handler in handlers.items():
         signal.signal(s, handler)
     return True

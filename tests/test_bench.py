@@ -36,5 +36,5 @@ def test_warm_up_leaves_no_kernel_to_compile_during_a_learned_trial() -> None:
     """After ``warm_up`` an LSP-AIG trial's replans (fields, graph, networks, search,
     path) compile nothing: no trial's clock pays for a kernel (or for importing torch)."""
     done = subprocess.run([sys.executable, "-c", _PROBE], cwd=ROOT, capture_output=True,
-                          text=True, timeout=600, check=False)  # fmt: skip
+                          text=True, timeout=600, check=False)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]

@@ -116,21 +116,21 @@ def test_shipped_scenarios_validate(path: Path):
 
 def test_shipped_scenarios_are_all_there():
     assert {p.stem for p in SCENARIOS} >= {"jint", "ring", "parallel", "parallel_blocked",
-                                           "map_file"}  # fmt: skip
+                                           "map_file"}
 
 
 @pytest.mark.parametrize(
     "value, message",
     [(0, "block_margin_cells 0: expected >= 1"), (7.5, "expected an integer"),
      ("wide", "expected an integer")],
-)  # fmt: skip
+)
 def test_bad_world_parameter_is_one_line_naming_file_and_field(tmp_path, value, message):
     """A bad ``environment.params`` value is refused when the scenario loads (exit 2 from
     ``run``, no world built), not by a traceback once the trial starts."""
     out = tmp_path / "out"
     scenario = ROOT / "scenarios" / "parallel.yaml"
     res = run_cli(scenario, "--planner", "naive", "--set",
-                  f"environment.params.block_margin_cells={value}", "--out", out)  # fmt: skip
+                  f"environment.params.block_margin_cells={value}", "--out", out)
     line = assert_bad_input(res, out, str(scenario), "environment", "params")
     assert message in line
     with pytest.raises(ConfigError, match="start 'bogus'"):
@@ -401,7 +401,7 @@ def test_models_that_load_but_do_not_fit_together_are_one_line(tmp_path):
     scenario = ROOT / "scenarios" / "parallel.yaml"
     res = run_cli(scenario, "--set", "planner.models.lsp=models/jint/lsp_gnn.pt", "--out", out)
     line = assert_bad_input(res, out, str(scenario), "planner.models", "models/jint/lsp_gnn.pt",
-                            "models/parallel/voi.pt")  # fmt: skip
+                            "models/parallel/voi.pt")
     assert "goal_offset_features False vs True" in line
     assert "subgoal_class_radius_cells 12 vs 0" in line
 
@@ -416,7 +416,7 @@ def test_a_world_parameter_no_seed_can_meet_is_one_line(tmp_path):
 def test_a_frame_larger_than_the_framebuffer_is_refused(tmp_path):
     out = tmp_path / "out"
     res = run_cli(JINT, "--set", "render.enabled=true", "--set", "render.width=4000",
-                  "--out", out)  # fmt: skip
+                  "--out", out)
     assert_bad_input(res, out, str(JINT), "render.width", "1280")
 
 
@@ -430,7 +430,7 @@ def test_a_missing_gl_library_is_one_line_naming_the_package(tmp_path):
         pytest.skip("libosmesa6 is installed here (CI installs it): nothing is missing")
     out = tmp_path / "out"
     res = run_cli_process(JINT, "--set", "render.enabled=true", "--set", "render.backend=osmesa",
-                  "--out", out)  # fmt: skip
+                  "--out", out)
     assert_bad_input(res, out, str(JINT), "render.backend", "apt-get install -y libosmesa6")
 
 

@@ -35,9 +35,9 @@ def test_ray_and_the_process_pool_make_identical_graph_files(tmp_path):
     pytest.importorskip("ray")
     pool, ray_out = tmp_path / "pool", tmp_path / "ray"
     assert datagen_main([str(JINT), "--seeds", "3:5", "--workers", "2", "--out", str(pool),
-                         *SHORT]) == 0  # fmt: skip
+                         *SHORT]) == 0
     assert datagen_main([str(JINT), "--seeds", "3:5", "--workers", "2", "--backend", "ray",
-                         "--out", str(ray_out), *SHORT]) == 0  # fmt: skip
+                         "--out", str(ray_out), *SHORT]) == 0
     for seed in (3, 4):
         assert samples_equal(seed_file(pool, seed), seed_file(ray_out, seed)), seed
     manifest = json.loads((ray_out / "manifest.json").read_text())

@@ -109,7 +109,7 @@ def wait_for_summary(proc: subprocess.Popen, out: Path, timeout_s: float = 60.0)
           "planner.models.lsp=nope.pt"], "planner.models.lsp: no such file"),  # lsp_gnn reads it
         (["--planners", "naive", "--seeds", "10000:10002", "--address", "auto"], "--address"),
     ],
-)  # fmt: skip
+)
 def test_bad_input_is_one_line_and_exit_2(jint, args, needle, tmp_path, capsys):
     out = tmp_path / "out"
     try:
@@ -174,7 +174,7 @@ def test_retrained_model_invalidates_only_the_planners_that_read_it(jint, tmp_pa
 
     def argv(planners: str, model: Path) -> list:
         return [jint, "--planners", planners, "--seeds", "10000:10001", "--out", out, *NO_LOG,
-                *short(2), "--no-progress", "--set", f"planner.models.lsp={model}"]  # fmt: skip
+                *short(2), "--no-progress", "--set", f"planner.models.lsp={model}"]
 
     def stamp(planner: str) -> tuple[int, int]:
         st = (out / "trials" / f"{planner}-seed10000" / "summary.json").stat()
@@ -203,11 +203,11 @@ def test_out_dir_of_the_flat_record_before_per_planner_models_is_read(jint, tmp_
     """Eval folders written before per-planner records (one flat dict) are still trusted."""
     out = tmp_path / "out"
     argv = [jint, "--planners", "naive", "--seeds", "10000:10001", "--out", out, *NO_LOG,
-            *short(2), "--no-progress"]  # fmt: skip
+            *short(2), "--no-progress"]
     assert run_eval(*argv) == 0
     record = json.loads((out / "scenario.json").read_text())
     flat = {**record["fields"], "planner.models.lsp": "x.pt", "planner.models_sha256.lsp": "ab",
-            "datagen.voi_maps": 12}  # fmt: skip
+            "datagen.voi_maps": 12}
     (out / "scenario.json").write_text(json.dumps(flat))
     before = (out / "trials" / "naive-seed10000" / "summary.json").stat().st_mtime_ns
     assert run_eval(*argv) == 0
@@ -233,7 +233,7 @@ def test_finished_summary_skips_all_but_interrupted(tmp_path):
 def test_killed_batch_resumes_without_losing_or_redoing_trials(jint, tmp_path):
     out = tmp_path / "out"
     argv = [jint, "--planners", "naive,known", "--seeds", "10000:10002", "--workers", "1",
-            "--out", out, *short(20), "--no-progress"]  # fmt: skip
+            "--out", out, *short(20), "--no-progress"]
     proc = eval_process(*argv)
     try:
         wait_for_summary(proc, out)
@@ -284,7 +284,7 @@ def test_crashing_trial_is_recorded_and_the_batch_goes_on(jint, tmp_path, monkey
 def test_sigterm_stops_submitting_and_writes_what_is_done(jint, tmp_path):
     out = tmp_path / "out"
     proc = eval_process(jint, "--planners", "naive", "--seeds", "10000:10008", "--workers", "2",
-                        "--out", out, *NO_LOG, *short(40), "--no-progress")  # fmt: skip
+                        "--out", out, *NO_LOG, *short(40), "--no-progress")
     try:
         wait_for_summary(proc, out)
         proc.send_signal(signal.SIGTERM)
@@ -308,7 +308,7 @@ def test_sigterm_stops_submitting_and_writes_what_is_done(jint, tmp_path):
 @pytest.mark.skipif(not HAVE_RAY, reason="ray is not installed (pip install -e '.[ray]')")
 def test_serial_process_pool_and_ray_give_the_same_results(jint, tmp_path):
     common = [jint, "--planners", "naive,known", "--seeds", "10000:10002", *NO_LOG, *short(10),
-              "--no-progress"]  # fmt: skip
+              "--no-progress"]
     costs = {}
     for name, extra in {
         "serial": ["--workers", "1"],
@@ -341,7 +341,7 @@ def _hand_written_results(path: Path, planners=tuple(COSTS)) -> Path:
             for seed, cost in COSTS[planner].items():
                 ok = cost is not None
                 writer.writerow([planner, seed, ok, "goal_reached" if ok else "crashed",
-                                 "" if cost is None else cost])  # fmt: skip
+                                 "" if cost is None else cost])
     return path
 
 
@@ -398,7 +398,7 @@ def test_report_tables_the_papers_yes_no_checks_only_where_they_apply(tmp_path):
     assert table.count(" 1/4 |") == 1 and table.count(" 4/4 |") == 1
     # J-Intersection: no map room (empty), a cue checked on 3 of the 4 trials
     jint = [row("lsp_aig", s, 10.0, map_revealed=None,
-                cue_before_branch=[True, True, False, None][s]) for s in range(4)]  # fmt: skip
+                cue_before_branch=[True, True, False, None][s]) for s in range(4)]
     rep = report.write_report(jint, tmp_path / "j")
     assert rep.stats["lsp_aig"].behaviours == {"cue_before_branch": (2, 3)}
     table = (tmp_path / "j" / "table.md").read_text()
@@ -406,5 +406,5 @@ def test_report_tables_the_papers_yes_no_checks_only_where_they_apply(tmp_path):
     assert "| 2/3 |" in table
     # results.csv keeps the yes/no fields a trial summary reports
     rows = report.result_rows([{"planner": "lsp_aig", "seed": 0, "cost_m": 1.0,
-                                "success": True, "cue_before_branch": False}])  # fmt: skip
+                                "success": True, "cue_before_branch": False}])
     assert rows[0]["cue_before_branch"] is False and "success" in rows[0]

@@ -381,7 +381,7 @@ def _attach_by_mcp(free, vert_rc, sub_rc):
     rows, cols = free.shape
     ends = sorted({(r + dr, c + dc) for r, c in sub_rc.tolist() for dr, dc in offsets[1:]
                    if 0 <= r + dr < rows and 0 <= c + dc < cols
-                   and free[r + dr, c + dc]})  # fmt: skip
+                   and free[r + dr, c + dc]})
     costs = np.where(free, 1.0, np.inf)
     costs[vert_rc[:, 0], vert_rc[:, 1]] = 1.0
     mcp = MCP_Geometric(costs)

@@ -29,7 +29,7 @@ def random_graph(rng: np.random.Generator, nodes: int, width: int = 7):
     Architecture(kind="lsp", hidden=64, context=True),
     Architecture(kind="voi", context=True, heads=4),
     Architecture(kind="lsp", layers=2, in_features=9),
-], ids=["lsp", "voi", "lsp-context-64", "voi-context-4heads", "lsp-2layers-offsets"])  # fmt: skip
+], ids=["lsp", "voi", "lsp-context-64", "voi-context-4heads", "lsp-2layers-offsets"])
 def test_compiled_forward_matches_torch_on_random_graphs(arch) -> None:
     torch.manual_seed(1)
     model = SubgoalGNN(arch).eval()

@@ -232,7 +232,7 @@ def test_reveal_with_the_true_map_shows_only_wall_faces():
     fs = tracked(pm)
     _, regions = label_frontiers_and_regions(walls, pm, fs, robot, goal, 0.75)
     reveal = region_reveal_mask(regions.mask(0), pm.occupancy, margin_cells=3,
-                                known_occupancy=walls)  # fmt: skip
+                                known_occupancy=walls)
     expected = np.zeros_like(walls)
     expected[1:10, 16:21] = True  # the up branch's free cells, the frontier row 9 too
     expected[0, 16:21] = True  # its end wall

@@ -159,7 +159,7 @@ def test_datagen_killed_takes_its_workers_with_it(tmp_path) -> None:
         [sys.executable, "-m", "lsp_aig_mj.datagen", str(JINT), "--seeds", "0:8",
          "--workers", "2", "--out", str(tmp_path / "d"), "--no-progress"],
         cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )  # fmt: skip
+    )
 
     def children() -> set[int]:
         out = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True)
@@ -215,7 +215,7 @@ def test_datagen_cue_first_trials_see_the_cue_then_reach_the_goal(tmp_path) -> N
         planner = MixedPlanner(
             world.occupancy, np.random.default_rng(0), 0.0, detour,
             inflation_m=sc.planning.inflation_m,
-        )  # fmt: skip
+        )
         planner.use_known = True  # switch_prob 0: the known planner throughout
         spec = TrialSpec(sc, "datagen", 4, tmp_path / str(detour is None), mode="kinematic")
         return run_trial(spec, planner=planner, observers=[OnPlan(on_replan)])
@@ -330,7 +330,7 @@ def test_voi_metrics_baselines_by_hand() -> None:
         x=torch.rand(4, 7), edge_index=torch.tensor([[0, 1, 2, 3], [1, 0, 3, 2]]),
         edge_attr=torch.ones(4, 1), subgoal_mask=torch.tensor([True, True, True, False]),
         ps=torch.tensor([0.0, 0.0, 1.0, 0.0]), vi=torch.tensor([0.0, 10.0, 7.0, 0.0]),
-    )  # fmt: skip
+    )
     assert vi_label_mean([graph]) == pytest.approx(5.0)
     metrics = evaluate(model, [graph], vi_train_mean_m=2.0)
     assert metrics["vi_mean_baseline_rmse_m"] == pytest.approx(5.0)
@@ -363,7 +363,7 @@ def test_context_network_sees_the_whole_graph_and_batches_like_single_graphs() -
     plain = SubgoalGNN(Architecture(layers=2)).eval()
     assert torch.allclose(plain(x2, ei, ea)[0], plain(x, ei, ea)[0])  # without context: no
     both = net(torch.cat([x, x2]), torch.cat([ei, ei + 4], 1), torch.cat([ea, ea]),
-               torch.tensor([0] * 4 + [1] * 4))  # fmt: skip
+               torch.tensor([0] * 4 + [1] * 4))
     assert torch.allclose(both[:4], out, atol=1e-6)
     assert torch.allclose(both[4:], net(x2, ei, ea), atol=1e-6)
 
@@ -389,7 +389,7 @@ def test_corrupt_or_mismatched_model_is_refused(model_file, tmp_path) -> None:
         [sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--planner", "lsp_gnn",
          "--set", f"planner.models.lsp={bad}", "--out", str(tmp_path / "out")],
         capture_output=True, text=True, timeout=120,
-    )  # fmt: skip
+    )
     assert res.returncode == 2
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "planner.models.lsp" in lines[0] and "Traceback" not in res.stderr
@@ -457,7 +457,7 @@ def test_switch_margin_keeps_the_last_choice_until_another_is_clearly_better(mod
             def fake(partial_map, frontiers, goal_xy_m, robot_xy_m, planning_grid=None, gap=gap):
                 left = min(frontiers, key=lambda f: f.subgoal_xy_m[0]).id
                 return {f.id: {"P_S": 0.9, "R_S": 0.0 if f.id == left else gap, "R_E": 5.0}
-                        for f in frontiers}  # fmt: skip
+                        for f in frontiers}
 
             planner.estimate = fake
             plan = planner.plan(pmap, robot, goal)
@@ -502,7 +502,7 @@ def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
     def at_the_cut(naive_trial_prob: float) -> tuple[bool, dict]:
         sc = datagen.datagen_scenario(load_scenario(
             ROOT / "scenarios" / "ring.yaml", [f"datagen.naive_trial_prob={naive_trial_prob}"]
-        ))  # fmt: skip
+        ))
         planner = datagen.mixed_planner(sc, world, 1)
         near: list[float] = []
 

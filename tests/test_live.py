@@ -75,7 +75,7 @@ def pinned_library_version() -> str:
 def protobuf_decoder(channel: dict[str, Any]) -> Any:
     """A decoder for an advertised protobuf channel (base64 FileDescriptorSet schema)."""
     schema = Schema(id=0, name=channel["schemaName"], encoding="protobuf",
-                    data=base64.b64decode(channel["schema"]))  # fmt: skip
+                    data=base64.b64decode(channel["schema"]))
     return DecoderFactory().decoder_for("protobuf", schema)
 
 
@@ -163,9 +163,9 @@ async def watch(
 def start_node_client(port: int, topics: set[str], subprotocol: str | None) -> subprocess.Popen:
     """``foxglove_client.js`` offering ``subprotocol`` (None: the library's own default)."""
     cmd = ["node", str(NODE_CLIENT), f"ws://127.0.0.1:{port}", ",".join(sorted(topics)),
-           subprotocol or "", str(int(CLIENT_TIMEOUT_S))]  # fmt: skip
+           subprotocol or "", str(int(CLIENT_TIMEOUT_S))]
     return subprocess.Popen(cmd, cwd=CLIENTS, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+                            text=True)
 
 
 def node_output(proc: subprocess.Popen) -> tuple[int, str, str]:
@@ -213,7 +213,7 @@ def check_messages(got: dict[str, Any]) -> None:
 def request(*protocol_headers: str) -> bytes:
     lines = ["GET / HTTP/1.1", "Host: 127.0.0.1:8765", "Upgrade: websocket",
              "Connection: Upgrade", "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==",
-             *protocol_headers, "Sec-WebSocket-Version: 13"]  # fmt: skip
+             *protocol_headers, "Sec-WebSocket-Version: 13"]
     return ("\r\n".join(lines) + "\r\n\r\n").encode()
 
 
@@ -246,7 +246,7 @@ def test_only_an_offer_of_the_legacy_name_alone_is_translated(headers, translate
 def test_the_sdks_answer_names_the_legacy_protocol_again():
     ok = (b"HTTP/1.1 101 Switching Protocols\r\nconnection: Upgrade\r\nupgrade: websocket\r\n"
           b"sec-websocket-accept: s3pPLMBiTxaQ9kYGzzhZRbK+xOo=\r\n"
-          b"sec-websocket-protocol: foxglove.sdk.v1\r\n\r\n")  # fmt: skip
+          b"sec-websocket-protocol: foxglove.sdk.v1\r\n\r\n")
     answer = live.translate_response(ok)
     assert live.offered_subprotocols(answer) == [LEGACY_SUBPROTOCOL]
     assert b"sec-websocket-accept: s3pPLMBiTxaQ9kYGzzhZRbK+xOo=\r\n" in answer
@@ -269,7 +269,7 @@ def relay() -> Iterator[Relay]:
     scan = fch.LaserScanChannel("/scan", context=ctx)
     transforms = fm.FrameTransforms(transforms=[
         fm.FrameTransform(parent_frame_id="map", child_frame_id="base_link"),
-        fm.FrameTransform(parent_frame_id="base_link", child_frame_id="lidar")])  # fmt: skip
+        fm.FrameTransform(parent_frame_id="base_link", child_frame_id="lidar")])
     stop = threading.Event()
 
     def publish() -> None:
@@ -370,9 +370,9 @@ def test_a_logger_that_cannot_open_its_file_leaves_no_server(tmp_path: Path):
 def start_live_run(port: int, out: Path, sim_s: float) -> subprocess.Popen:
     cmd = [sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--planner", "naive", "--live",
            "--live-port", str(port), "--realtime", "--quiet", "--out", str(out),
-           "--set", f"limits.max_sim_time_s={sim_s}"]  # fmt: skip
+           "--set", f"limits.max_sim_time_s={sim_s}"]
     return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+                            text=True)
 
 
 def finish(proc: subprocess.Popen, timeout_s: float = 180.0) -> tuple[str, str]:
@@ -493,7 +493,7 @@ def test_a_taken_port_is_one_line_and_exit_2(tmp_path):
         port = s.getsockname()[1]
         res = subprocess.run([sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--live",
                               "--live-port", str(port), "--out", str(tmp_path)],
-                             cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+                             cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 2
     assert res.stderr.count("\n") == 1 and "logging.live_port" in res.stderr
     assert not any(tmp_path.iterdir())
@@ -503,7 +503,7 @@ def test_a_taken_port_is_one_line_and_exit_2(tmp_path):
 def test_live_needs_the_log(tmp_path):
     res = subprocess.run([sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--live",
                           "--set", "logging.enabled=false", "--out", str(tmp_path)],
-                         cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+                         cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 2 and "logging" in res.stderr and "live" in res.stderr
 
 
@@ -534,11 +534,11 @@ def test_the_foxglove_layout_names_only_topics_the_log_writes(tmp_path):
     three_d = next(cfg for p, cfg in layout["configById"].items() if p.startswith("3D!"))
     assert three_d["followTf"] == "base_link"
     assert set(named[next(p for p in named if p.startswith("3D!"))]) == {
-        "/map", "/scan", "/plan", "/trajectory", "/frontiers", "/goal"}  # fmt: skip
+        "/map", "/scan", "/plan", "/trajectory", "/frontiers", "/goal"}
     out = tmp_path / "out"
     res = subprocess.run([sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--planner", "naive",
                           "--quiet", "--out", str(out), "--set", "limits.max_sim_time_s=15"],
-                         cwd=ROOT, capture_output=True, text=True)  # fmt: skip
+                         cwd=ROOT, capture_output=True, text=True)
     assert res.returncode in (0, 1), res.stderr
     run = read_run(out / "jint" / "naive-seed0" / "run.mcap")
     written = set(run.topics)

@@ -103,7 +103,7 @@ def test_conservative_resampling_any_ratio():
             y0, y1 = r * px_m / cell_m + 1, (r + 1) * px_m / cell_m + 1  # +1: the pad ring
             x0, x1 = c * px_m / cell_m + 1, (c + 1) * px_m / cell_m + 1
             want[int(np.floor(y0 + 1e-9)) : int(np.ceil(y1 - 1e-9)),
-                 int(np.floor(x0 + 1e-9)) : int(np.ceil(x1 - 1e-9))] = True  # fmt: skip
+                 int(np.floor(x0 + 1e-9)) : int(np.ceil(x1 - 1e-9))] = True
         assert np.array_equal(got, want), (px_m, cell_m)
         assert rows_out[0] and rows_out[-1] and not rows_out[1:-2].any()
 
@@ -201,7 +201,7 @@ def test_arena_boxes_cover_the_map_and_scans_match_the_cell_by_cell_floor(tmp_pa
     rng = np.random.default_rng(0)
     free = np.argwhere(~world.occupancy)
     poses = [Pose2D(*(world.cell_centre_xy(free[i]) + rng.uniform(-0.2, 0.2, 2)),
-                    rng.uniform(-np.pi, np.pi)) for i in rng.choice(len(free), 30)]  # fmt: skip
+                    rng.uniform(-np.pi, np.pi)) for i in rng.choice(len(free), 30)]
     for new, old in zip(scans_at(world, poses), scans_at(reference, poses), strict=True):
         assert np.array_equal(new.ranges_m, old.ranges_m)
         assert np.array_equal(new.hit_class, old.hit_class)
@@ -223,7 +223,7 @@ def test_office_world_is_checked_and_deterministic():
     b = generate("map_file", 3, map=str(OFFICE))
     assert np.array_equal(a.occupancy, b.occupancy)
     assert (a.start_xy_m, a.start_yaw_rad, a.goal_xy_m) == (b.start_xy_m, b.start_yaw_rad,
-                                                             b.goal_xy_m)  # fmt: skip
+                                                             b.goal_xy_m)
     assert a.info["shortest_path_m"] >= 20.0  # min_separation_m's default
     assert a.info["dropped_floor_cells"] > 0  # the closet
     assert {grid.RED, grid.BLUE} <= set(np.unique(a.semantic))
@@ -240,7 +240,7 @@ def test_given_start_and_goal_in_the_map_frame_with_origin_and_yaw(tmp_path):
     assert w.info["map_start_xy_m"] == [11.4, -3.6] and w.info["map_goal_xy_m"] == [18.6, -1.2]
     rot = room_map(tmp_path, origin=f"[1.0, 2.0, {np.pi / 2}]")
     w = generate("map_file", 0, map=str(rot), start_xy_m=[-0.5, 3.5], start_yaw_rad=np.pi / 2,
-                 min_separation_m=3)  # fmt: skip
+                 min_separation_m=3)
     # the image's x axis points along the map's y: (-0.5, 3.5) is 1.5 m along both image axes
     assert w.start_xy_m == (1.8, 1.8)
     assert w.start_yaw_rad == pytest.approx(0.0)
@@ -254,7 +254,7 @@ def test_a_folder_of_maps_gives_one_map_per_seed(tmp_path):
         text = (tmp_path / f"{name}.yaml").read_text().replace("room.pgm", f"{name}/room.pgm")
         (tmp_path / f"{name}.yaml").write_text(text)
     shapes = [generate("map_file", s, map=str(tmp_path), min_separation_m=2).shape_cells
-              for s in range(4)]  # fmt: skip
+              for s in range(4)]
     assert shapes[0] == shapes[2] != shapes[1] == shapes[3]
 
 
@@ -269,7 +269,7 @@ BAD = {
                                           "exists: write 'image: room.pgm'"),
     "origin": ({"origin": "[1, 2]"}, "origin: expected [x, y, yaw]"),
     "not a map": ({"image": "room.yaml"}, "not an image PIL can read"),
-}  # fmt: skip
+}
 
 
 def _scenario_with(tmp_path: Path, params: str) -> Path:
@@ -302,7 +302,7 @@ def test_malformed_map_file_is_one_line_exit_2(tmp_path, case):
      ("    map: room.yaml\n    speckles: 3", "unknown map_file parameter(s) ['speckles']"),
      ("    map: room.yaml\n    unknown: maybe", "unknown: Input should be 'wall' or 'free'"),
      ("    map: nowhere/", "no such map YAML or folder")],
-)  # fmt: skip
+)
 def test_bad_map_world_parameters_are_one_line_exit_2(tmp_path, params, message):
     room_map(tmp_path)
     Image.fromarray(np.zeros((50, 50), np.uint8)).save(tmp_path / "empty.pgm")
@@ -315,7 +315,7 @@ def test_bad_map_world_parameters_are_one_line_exit_2(tmp_path, params, message)
 
 
 def test_map_path_resolves_from_the_scenario_file_or_the_working_directory(tmp_path,
-                                                                          monkeypatch):  # fmt: skip
+                                                                          monkeypatch):
     sc = load_scenario(SCENARIO)
     assert Path(sc.environment.params["map"]) == SCENARIO.parent / "maps" / "office.yaml"
     monkeypatch.chdir(ROOT / "scenarios")
@@ -328,7 +328,7 @@ def test_map_path_resolves_from_the_scenario_file_or_the_working_directory(tmp_p
 
 def test_the_worlds_cli_takes_map_parameters(tmp_path):
     cmd = [sys.executable, "-m", "lsp_aig_mj.worlds", "map_file", "--param", f"map={OFFICE}",
-           "--json", "--png", tmp_path / "o.png", "--mjcf", tmp_path / "o.xml"]  # fmt: skip
+           "--json", "--png", tmp_path / "o.png", "--mjcf", tmp_path / "o.xml"]
     res = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert res.returncode == 0, res.stderr
     assert '"env": "map_file"' in res.stdout and (tmp_path / "o.png").stat().st_size > 0

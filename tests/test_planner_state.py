@@ -78,7 +78,7 @@ def _same(a, b) -> None:
     assert a.cost_m == b.cost_m or (np.isnan(a.cost_m) and np.isnan(b.cost_m))
     assert (a.chosen_frontier_id, a.goal_in_known_space, a.reason) == (
         b.chosen_frontier_id, b.goal_in_known_space, b.reason,
-    )  # fmt: skip
+    )
     assert a.frontier_values == b.frontier_values
     assert [f.id for f in a.frontiers] == [f.id for f in b.frontiers]
 
@@ -97,7 +97,7 @@ def test_replans_are_the_same_with_a_warm_cache_and_a_cold_one(trial_inputs):
         _same(a, b)
     # The same map planned twice: the warm planner's graph comes back, the cold one's is new.
     again = [k for k in range(1, len(warm_graphs)) if warm_graphs[k] is not None
-             and warm_graphs[k] is warm_graphs[k - 1]]  # fmt: skip
+             and warm_graphs[k] is warm_graphs[k - 1]]
     assert again and not any(cold_graphs[k] is cold_graphs[k - 1] for k in again)
     kept = warm.cache
     assert len(kept.robot_fields) and len(kept.goal_fields)

@@ -34,12 +34,12 @@ def test_the_records_cover_every_shipped_scenario_and_planner(name):
     assert sorted(SCENARIOS) == shipped
     if not any(r["scenario"] == name for r in RECORDS):
         pytest.skip(f"{name}: no recorded costs; record them with "
-                    f"python tests/data/record_costs.py {name}")  # fmt: skip
+                    f"python tests/data/record_costs.py {name}")
     planners = planners_of(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))
     recorded = {r["planner"] for r in RECORDS if r["scenario"] == name}
     for mode in ("kinematic", "physics"):  # a planner's records are whole, or absent
         seeds = {(r["planner"], r["seed"]) for r in RECORDS
-                 if r["scenario"] == name and r["mode"] == mode}  # fmt: skip
+                 if r["scenario"] == name and r["mode"] == mode}
         assert seeds == {(p, s) for p in planners if p in recorded for s in range(5)}, name
     missing = sorted(set(planners) - recorded)
     if missing:

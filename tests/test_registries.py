@@ -17,7 +17,7 @@ pytestmark = pytest.mark.e2e
 
 
 def corridor(seed: int, *, inflation_m: float = 0.75, max_attempts: int = 1,
-             length_cells: int = 40) -> object:  # fmt: skip
+             length_cells: int = 40) -> object:
     """A straight 8-cell-wide hallway; start at its left end, goal at its right end."""
     canvas = Canvas.blank((12, length_cells + 4))
     canvas.room("hallway", (2, 2, 10, length_cells + 2), grid.HALLWAY)
@@ -34,7 +34,7 @@ class StraightToGoal(Planner):
         path = np.array([robot_xy_m[:2], goal_xy_m[:2]], float)
         frontiers = self.tracked_frontiers(partial_map)
         return Plan(path, path[-1].copy(), None, False, float(np.hypot(*(path[1] - path[0]))),
-                    frontiers)  # fmt: skip
+                    frontiers)
 
 
 @pytest.fixture
@@ -56,7 +56,7 @@ def scenario(env: str, planner: str, **params):
         "name": "toy", "environment": {"name": env, "params": params},
         "planner": {"name": planner}, "logging": {"enabled": False},
         "limits": {"max_sim_time_s": 120},
-    })  # fmt: skip
+    })
 
 
 def test_a_registered_world_is_a_scenario_environment(toy_world, tmp_path):

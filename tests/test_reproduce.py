@@ -13,7 +13,7 @@ from lsp_aig_mj import reproduce
 @pytest.mark.e2e
 def test_quick_reproduction_end_to_end(tmp_path) -> None:
     argv = ["jint", "--profile", "quick", "--workers", "1", "--out", str(tmp_path),
-            "--train-seeds", "2", "--eval-seeds", "1", "--steps", "20"]  # fmt: skip
+            "--train-seeds", "2", "--eval-seeds", "1", "--steps", "20"]
     assert reproduce.main(argv) == 0
     root = tmp_path / "jint" / "quick"
     summary = json.loads((root / "reproduce.json").read_text())
@@ -89,7 +89,7 @@ def test_backend_ray_reaches_datagen_and_eval(tmp_path, monkeypatch) -> None:
     monkeypatch.setattr(eval_cli, "main", lambda argv: calls.append(argv) or 0)
     monkeypatch.setattr(train, "main", lambda argv: 0)
     reproduce.reproduce_env("jint", "quick", reproduce.PROFILES["quick"], tmp_path, workers=2,
-                            backend="ray", address="10.0.0.1:6379")  # fmt: skip
+                            backend="ray", address="10.0.0.1:6379")
     assert len(calls) == 3  # datagen lsp, datagen voi, eval
     for argv in calls:
         assert argv[argv.index("--backend") + 1] == "ray"

@@ -524,7 +524,7 @@ def test_inspect_into_a_closed_pipe_ends_quietly(naive_jint):
     res = subprocess.run(
         f"{sys.executable} -m lsp_aig_mj.inspect {mcap} | head -1",
         shell=True, capture_output=True, text=True, timeout=60, cwd=ROOT,
-    )  # fmt: skip
+    )
     assert res.returncode == 0 and len(res.stdout.splitlines()) == 1
     assert res.stderr == ""
 
@@ -540,7 +540,7 @@ def test_inspect_says_where_it_drew(naive_jint, tmp_path):
 
 def test_help_is_plain_text_and_lists_the_planners():
     res = subprocess.run([sys.executable, "-m", "lsp_aig_mj.run", "--help"], capture_output=True,
-                         text=True, timeout=60, cwd=ROOT)  # fmt: skip
+                         text=True, timeout=60, cwd=ROOT)
     assert res.returncode == 0
     assert "``" not in res.stdout and ":data:" not in res.stdout
     from lsp_aig_mj.planning import PLANNERS
@@ -556,7 +556,7 @@ def test_a_cold_kernel_cache_compiles_once_and_says_so(tmp_path):
 
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
     argv = [sys.executable, "-m", "lsp_aig_mj.run", str(JINT), "--set",
-            "limits.max_sim_time_s=2", "--out", str(tmp_path / "out")]  # fmt: skip
+            "limits.max_sim_time_s=2", "--out", str(tmp_path / "out")]
     first = subprocess.run(argv, capture_output=True, text=True, timeout=600, env=env)
     second = subprocess.run(argv, capture_output=True, text=True, timeout=600, env=env)
     assert first.returncode == second.returncode == 1  # the time limit, not an error
@@ -565,5 +565,5 @@ def test_a_cold_kernel_cache_compiles_once_and_says_so(tmp_path):
     assert (tmp_path / "numba" / "lsp_aig_mj-kernels-stamp.json").is_file()
     check = "from lsp_aig_mj import warmup; print(warmup.missing_kernels())"
     res = subprocess.run([sys.executable, "-c", check], capture_output=True, text=True, env=env,
-                         timeout=120)  # fmt: skip
+                         timeout=120)
     assert res.stdout.strip() == "[]", res.stderr  # every kernel the warm-up parts cover

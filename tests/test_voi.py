@@ -43,7 +43,7 @@ def corridor_world(map_room: bool = False) -> World:
         sem[room.row0 : room.row1, room.col0 : room.col1] = RED
     goal = tuple(cell_to_xy((ROW, GOAL_COL), RES))
     return World("corridor", 0, occ, sem, [room] if room else [], (20.2, 6.2), 0.0, goal,
-                 RES, map_room=room)  # fmt: skip
+                 RES, map_room=room)
 
 
 def seen_middle(world: World, col0: int = 30, col1: int = 71) -> PartialMap:
@@ -191,7 +191,7 @@ def test_datagen_voi_end_to_end(tiny_model, tmp_path) -> None:
     out = tmp_path / "voi"
     argv = [str(ROOT / "scenarios" / "jint.yaml"), "--labels", "voi", "--model", str(tiny_model),
             "--seeds", "0:1", "--out", str(out), "--no-progress",
-            "--set", "datagen.max_sim_time_s=150"]  # fmt: skip
+            "--set", "datagen.max_sim_time_s=150"]
     assert datagen_main(argv) == 0
     manifest = read_manifest(out)
     assert manifest["labels"] == "voi" and manifest["model"]["sha256"]

@@ -51,12 +51,12 @@ def branch_probs(scenario: Scenario, gnn, seed: int, with_cue: bool, out: Path):
             if goal_class in cls.values() and other in cls.values():
                 est = gnn.estimate(pmap, plan.frontiers, world.goal_xy_m, pose.xy)
                 best = {c: max((est[i]["P_S"] for i, k in cls.items() if k == c and i in est),
-                               default=np.nan) for c in (goal_class, other)}  # fmt: skip
+                               default=np.nan) for c in (goal_class, other)}
                 found.append((best[goal_class], best[other]))
 
     detour = world.cell_centre_xy(world.cue_region.centre_rc) if with_cue else None
     planner = MixedPlanner(world.occupancy, np.random.default_rng(seed), 0.0, detour,
-                           inflation_m=sc.planning.inflation_m)  # fmt: skip
+                           inflation_m=sc.planning.inflation_m)
     planner.use_known = True
     spec = TrialSpec(sc, "datagen", seed, out, mode="kinematic")
     run_trial(spec, planner=planner, observers=[FirstView()])

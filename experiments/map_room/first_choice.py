@@ -70,7 +70,7 @@ def first_choice(scenario: Scenario, seed: int) -> FirstChoice | None:
                 seed, float(np.hypot(*(np.asarray(world.start_xy_m) - room_xy))), v["P_S"],
                 v["R_E"], v.get("V_I", 0.0), v["Q"], min(values[f.id]["Q"] for f in searched),
                 plan.chosen_frontier_id == toward.id,
-            ))  # fmt: skip
+            ))
             raise _StopAtFirstReplanError
 
     with TemporaryDirectory() as tmp:
@@ -86,19 +86,19 @@ def table(choices: list[FirstChoice]) -> str:
     """Markdown rows per seed, then a line of medians."""
     lines = ["| seed | start to map room (m) | P_S | R_E (m) | V_I (m) | (1 - P_S) V_I (m) "
              "| Q (m) | best Q (m) | chosen |",
-             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]  # fmt: skip
+             "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
     for c in choices:
         lines.append(f"| {c.seed} | {c.start_to_map_room_m:.1f} | {c.prob_success:.2f} | "
                      f"{c.r_e_m:.1f} | {c.v_i_m:.1f} | {c.voi_credit_m:.1f} | {c.q_m:.1f} | "
-                     f"{c.best_q_m:.1f} | {'yes' if c.chosen else 'no'} |")  # fmt: skip
+                     f"{c.best_q_m:.1f} | {'yes' if c.chosen else 'no'} |")
     if choices:
         med = {k: float(np.median([getattr(c, k) for c in choices]))
-               for k in ("prob_success", "v_i_m", "voi_credit_m")}  # fmt: skip
+               for k in ("prob_success", "v_i_m", "voi_credit_m")}
         gap = float(np.median([c.q_m - c.best_q_m for c in choices]))
         chosen = sum(c.chosen for c in choices)
         lines.append(f"\nmedians over {len(choices)} maps: P_S {med['prob_success']:.2f}, V_I "
                      f"{med['v_i_m']:.1f} m, (1 - P_S) V_I {med['voi_credit_m']:.1f} m, Q above "
-                     f"the best {gap:.1f} m; chosen on {chosen}")  # fmt: skip
+                     f"the best {gap:.1f} m; chosen on {chosen}")
     return "\n".join(lines) + "\n"
 
 
@@ -107,12 +107,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", required=True, help="A:B, the half-open range of seeds")
     p.add_argument("--scenario", default="scenarios/parallel.yaml", help="a parallel scenario")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario field, e.g. planner.models.voi=FILE")  # fmt: skip
+                   help="override a scenario field, e.g. planner.models.voi=FILE")
     args = p.parse_args(argv)
     try:
         seeds = parse_seed_range(args.seeds)
         scenario = load_scenario(args.scenario, overrides=[*args.overrides,
-                                                           "logging.enabled=false"])  # fmt: skip
+                                                           "logging.enabled=false"])
         if scenario.environment.name != "parallel":
             raise ConfigError(f"{args.scenario}: environment.name: expected parallel")
         if scenario.planner.name not in ("lsp_gnn", "lsp_aig"):

@@ -32,7 +32,7 @@ from lsp_aig_mj.worlds.parallel import hallway_index
 
 NEAR, FAR = "map room at the nearer end", "map room at the farther end"
 HALLWAY_NAMES = ("start in the bottom hallway", "start in the middle hallway",
-                 "start in the top hallway")  # fmt: skip
+                 "start in the top hallway")
 
 
 def map_room_at_nearer_end(world: World) -> bool:
@@ -67,7 +67,7 @@ def split_table(rows: list[dict], group_by_seed: dict[int, str]) -> str:
             groups[group_by_seed[int(row["seed"])], row["planner"]].append(row)
     lines = ["| group | planner | trials | mean cost (m) | entered the map room "
              "| mean cost, entered / not (m) |",
-             "| --- | --- | ---: | ---: | ---: | ---: |"]  # fmt: skip
+             "| --- | --- | ---: | ---: | ---: | ---: |"]
     planners = list(dict.fromkeys(row["planner"] for row in rows))
     for group in sorted(set(group_by_seed.values()), key=_group_order):
         for planner in planners:
@@ -98,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
         help="the scenario the trials ran (its environment makes the worlds)",
     )
     p.add_argument("--by", choices=sorted(GROUPINGS), default="map_room_end",
-                   help="how to group the seeds (default: map_room_end)")  # fmt: skip
+                   help="how to group the seeds (default: map_room_end)")
     args = p.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     group_of = GROUPINGS[args.by]
     groups = {s: group_of(generate("parallel", s, **params)) for s in seeds}
     counts = ", ".join(f"{group}: {sum(g == group for g in groups.values())}"
-                       for group in sorted(set(groups.values()), key=_group_order))  # fmt: skip
+                       for group in sorted(set(groups.values()), key=_group_order))
     print(f"{Path(args.results)}: {len(seeds)} seeds ({counts})")
     print(split_table(rows, groups), end="")
     return 0

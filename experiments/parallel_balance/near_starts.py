@@ -73,7 +73,7 @@ def near_starts(data: str, seeds: range, max_dist_m: float) -> list[tuple]:
         rows.append((seed, dist_m, bool((x[:, BLUE] > 0.5).any()),
                      float(pred[at_end].max()) if at_end.any() else None,
                      float(label[at_end].max()) if at_end.any() else None,
-                     int(at_end.sum()), trial["cost_m"] - trial["shortest_path_m"]))  # fmt: skip
+                     int(at_end.sum()), trial["cost_m"] - trial["shortest_path_m"]))
     return sorted(rows, key=lambda r: r[1])
 
 

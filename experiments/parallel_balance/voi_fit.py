@@ -65,7 +65,7 @@ def main() -> None:
         "training_mean_m": float(y_train.mean()),
         "rank_correlation": float(np.corrcoef(np.argsort(np.argsort(pred)),
                                               np.argsort(np.argsort(y_val)))[0, 1]),
-    }  # fmt: skip
+    }
     print(json.dumps({k: round(v, 3) for k, v in fit.items()}))
 
 

@@ -41,13 +41,13 @@ def calibration(logits: np.ndarray, labels: np.ndarray) -> dict:
     logits, labels = np.asarray(logits, float), np.asarray(labels, float)
     p = 1.0 / (1.0 + np.exp(-logits))
     out: dict = {"subgoals": len(p), "success_rate": round(float(labels.mean()), 3),
-                 "mean_pred": round(float(p.mean()), 3)}  # fmt: skip
+                 "mean_pred": round(float(p.mean()), 3)}
     for lo, hi in zip(BINS[:-1], BINS[1:], strict=True):
         k = (p >= lo) & ((p < hi) if hi < 1.0 else (p <= hi))
         out[f"pred_{lo:g}_{hi:g}"] = (
             {"n": int(k.sum()), "mean_pred": round(float(p[k].mean()), 3),
              "success_rate": round(float(labels[k].mean()), 3)} if k.any() else {"n": 0}
-        )  # fmt: skip
+        )
     losses = [nll(logits, labels, o) for o in OFFSETS]
     best = int(np.argmin(losses))
     out["nll"] = round(nll(logits, labels), 4)

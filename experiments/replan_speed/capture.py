@@ -26,7 +26,7 @@ def main(seed: int) -> None:
     def recording(self, partial_map, robot_xy_m, goal_xy_m):
         records.append((partial_map.occupancy.copy(), partial_map.semantic.copy(),
                         np.array(robot_xy_m, float), np.array(goal_xy_m, float),
-                        set(self.set_aside_ids)))  # fmt: skip
+                        set(self.set_aside_ids)))
         return plan(self, partial_map, robot_xy_m, goal_xy_m)
 
     LspGnnPlanner.plan = recording

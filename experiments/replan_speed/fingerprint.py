@@ -59,7 +59,7 @@ def graphs_hash(seeds: list[int]) -> tuple[int, str]:
     """Hash of the graphs of every recorded map, with the default and other parameters."""
     h, n = hashlib.sha1(), 0
     other = {"node_spacing_cells": 3.0, "subgoal_class_radius_cells": 2,
-             "goal_offset_features": True}  # fmt: skip
+             "goal_offset_features": True}
     for seed in seeds:
         tracker = FrontierTracker(2.0, 0.4)
         for occ, sem, _, goal, _ in records_of(seed):

@@ -46,7 +46,7 @@ def fresh(space: np.ndarray) -> tuple[np.ndarray, int]:
     removed_at = np.empty(img.size, np.int32)
     counts = np.empty(2 * img.size + 4, np.int64)
     passes = thinning._fresh(img.ravel().copy(), thinning._ZHANG_LUT, removed_at, counts,
-                             img.shape[1])  # fmt: skip
+                             img.shape[1])
     return removed_at, passes
 
 
@@ -66,7 +66,7 @@ def main(seed: int) -> None:
             times["fresh"].append(t2 - t1)
             old_at, old_passes = last
             spread.append([int(((removed_at > s) != (old_at > s)).sum())
-                           for s in range(max(passes, old_passes))])  # fmt: skip
+                           for s in range(max(passes, old_passes))])
         want = (removed_at.reshape(space.shape[0] + 2, -1) == thinning.KEPT)[1:-1, 1:-1]
         agree += np.array_equal(got, want)
         last = (removed_at, passes)

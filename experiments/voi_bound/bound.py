@@ -33,7 +33,7 @@ def main() -> None:
     base_groups = "own,goal,graph,time"
     runs = ["own", "own,goal", "own,goal,graph", base_groups, base_groups + ",layout",
             base_groups + ",layout,oracle", base_groups + ",layout,regret",
-            base_groups + ",layout,oracle,regret"]  # fmt: skip
+            base_groups + ",layout,oracle,regret"]
     ap.add_argument("--groups", nargs="+", default=runs)
     ap.add_argument("--json", default=None)
     a = ap.parse_args()
@@ -47,7 +47,7 @@ def main() -> None:
     base = rmse(yh - mean)
     print(f"rows: train {int((~is_val).sum())}, val {int(is_val.sum())}, held-out {len(yh)}; "
           f"training mean {mean:.2f} m, its held-out RMSE {base:.2f} m "
-          f"({time.time() - t0:.0f} s)")  # fmt: skip
+          f"({time.time() - t0:.0f} s)")
     out = []
     for spec in a.groups:
         cols = [COLUMNS.index(c) for g in spec.split(",") for c in GROUPS[g]]
@@ -55,7 +55,7 @@ def main() -> None:
         for leaf in (20, 100, 400):
             m = HistGradientBoostingRegressor(max_iter=600, learning_rate=0.05,
                                               min_samples_leaf=leaf, random_state=0,
-                                              early_stopping=False)  # fmt: skip
+                                              early_stopping=False)
             m.fit(X[~is_val][:, cols], y[~is_val])
             v = rmse(m.predict(X[is_val][:, cols]) - y[is_val])
             if best is None or v < best[0]:
@@ -73,7 +73,7 @@ def main() -> None:
                "pred_at_label_ge40": round(float(ph[big].mean()), 1),
                "sse_share_ge40_blue_seen": round(float(sse[big & blue].sum() / sse.sum()), 3),
                "sse_share_ge40_no_blue": round(float(sse[big & ~blue].sum() / sse.sum()), 3),
-               }  # fmt: skip
+               }
         print(json.dumps(row))
         out.append(row)
     if a.json:

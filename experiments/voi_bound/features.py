@@ -45,7 +45,7 @@ GROUPS = {
     "layout": ["in_map_hallway", "near_an_end", "opposite_end_red_seen"],
     "oracle": ["end_signed"],
     "regret": ["policy_regret_m"],
-}  # fmt: skip
+}
 COLUMNS = [c for cols in GROUPS.values() for c in cols]
 TRIAL_FOLDERS = ("data/parallel/voi", "data/parallel/voi_heldout", "data/parallel/voi_more")
 
@@ -113,7 +113,7 @@ def graph_rows(g: dict, index: int, world=None) -> tuple[np.ndarray, np.ndarray]
         rows.append(own + [gl, gl - min(best, 500.0), rank_of[f]] + [
             n, len(subs), red.sum(), blue.sum(), float(blue.any()), dx.min(), dx.max(),
             dy.min(), dy.max(), x[f, 7] - dx.min(), dx.max() - x[f, 7], to_blue[k],
-            to_red[k], within[k]] + [index])  # fmt: skip
+            to_red[k], within[k]] + [index])
     rows = np.array(rows, dtype=np.float64)
     extra = layout_columns(world, x, fronts) if world is not None else np.zeros((len(fronts), 4))
     return np.hstack([rows, extra]), g["vi"].numpy()[fronts].astype(np.float64)

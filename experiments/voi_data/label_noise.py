@@ -22,7 +22,7 @@ MATCH_M = 0.5
 
 def main() -> None:
     folder, span = (sys.argv[1], sys.argv[2]) if len(sys.argv) > 2 else ("data/parallel/voi_more",
-                                                                        "300:420")  # fmt: skip
+                                                                        "300:420")
     lo, hi = (int(v) for v in span.split(":"))
     last_seed, last, pairs = None, None, []
     for seed, sample in load_samples(folder):
@@ -44,9 +44,9 @@ def main() -> None:
     rms, rms_large = np.sqrt(np.mean(diff**2)), np.sqrt(np.mean(diff[large] ** 2))
     corr = np.corrcoef(a.T)[0, 1]
     print(f"{len(a)} matched pairs: RMS difference {rms:.2f} m (labels' std "
-          f"{a[:, 0].std():.2f} m), correlation {corr:.3f}")  # fmt: skip
+          f"{a[:, 0].std():.2f} m), correlation {corr:.3f}")
     print(f"{large.sum()} pairs with a label >= 40 m: RMS difference {rms_large:.1f} m, "
-          f"mean labels {a[large].mean():.1f} m")  # fmt: skip
+          f"mean labels {a[large].mean():.1f} m")
 
 
 if __name__ == "__main__":

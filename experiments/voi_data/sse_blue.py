@@ -28,7 +28,7 @@ def main() -> None:
     model, card = load_model(sys.argv[1], kind="voi")
     model.eval()
     folder, span = (sys.argv[2], sys.argv[3]) if len(sys.argv) > 3 else ("data/parallel/voi_more",
-                                                                        "300:420")  # fmt: skip
+                                                                        "300:420")
     lo, hi = (int(v) for v in span.split(":"))
     train_mean = float(card["metrics"]["train"]["vi_mean_label_m"])
     labels, preds, blue = [], [], []
@@ -44,16 +44,16 @@ def main() -> None:
     y, p, b = (np.concatenate(a) for a in (labels, preds, blue))
     err, base = (p - y) ** 2, (y - train_mean) ** 2
     print(f"{len(y)} frontiers: RMSE {np.sqrt(err.mean()):.2f} m, training mean "
-          f"({train_mean:.2f} m) {np.sqrt(base.mean()):.2f} m")  # fmt: skip
+          f"({train_mean:.2f} m) {np.sqrt(base.mean()):.2f} m")
     large = y >= LARGE_M
     groups = {"blue node in the graph": b, "no blue node": ~b, f"label >= {LARGE_M:.0f} m": large,
               f"label >= {LARGE_M:.0f} m, no blue": large & ~b,
-              f"label >= {LARGE_M:.0f} m, blue": large & b}  # fmt: skip
+              f"label >= {LARGE_M:.0f} m, blue": large & b}
     for name, g in groups.items():
         print(f"{name:26s} n {g.sum():6d}  share of SSE {err[g].sum() / err.sum():.2f} "
               f"(baseline {base[g].sum() / base.sum():.2f})  RMSE {np.sqrt(err[g].mean()):5.1f} "
               f"(baseline {np.sqrt(base[g].mean()):5.1f})  label {y[g].mean():5.1f}  "
-              f"prediction {p[g].mean():5.1f}")  # fmt: skip
+              f"prediction {p[g].mean():5.1f}")
     exact = err.copy()
     exact[large & ~b] = 0.0
     print(f"RMSE were the large labels without blue exact: {np.sqrt(exact.mean()):.2f} m")

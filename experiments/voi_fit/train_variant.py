@@ -99,7 +99,7 @@ def scores(model, data, train_mean: float) -> dict:
             "mae": round(float(np.abs(p - y).mean()), 3),
             "pred_ge40_mean": round(float(p[p >= 40].mean()), 1) if (p >= 40).any() else None,
             "label_at_pred_ge40": round(float(y[p >= 40].mean()), 1) if (p >= 40).any() else None,
-            "n_pred_ge40": int((p >= 40).sum())}  # fmt: skip
+            "n_pred_ge40": int((p >= 40).sum())}
 
 
 def main() -> None:
@@ -127,7 +127,7 @@ def main() -> None:
         help="dataset folders, pooled in seed order (experiments/voi_data)",
     )
     ap.add_argument("--seeds", default="0:120", help="A:B, pool only these trial seeds "
-                    "(the maps of this study; data/parallel/voi holds 0:300 now)")  # fmt: skip
+                    "(the maps of this study; data/parallel/voi holds 0:300 now)")
     ap.add_argument("--heldout", nargs="+", default=[str(HELDOUT)], help="held-out folders")
     ap.add_argument("--heldout-seeds", default=None, help="A:B, held-out trial seeds")
     ap.add_argument("--out-dir", default=str(HERE), help="where models/ and results.jsonl go")
@@ -155,7 +155,7 @@ def main() -> None:
             d.vi = d.vi.clamp(clip[0], clip[1])
 
     arch = Architecture(kind="voi", hidden=a.hidden, layers=4, heads=2,
-                        context=not a.no_context, in_features=int(train[0].x.shape[1]))  # fmt: skip
+                        context=not a.no_context, in_features=int(train[0].x.shape[1]))
     torch.manual_seed(a.seed)
     model = DropoutGNN(arch, a.dropout) if a.dropout > 0 else SubgoalGNN(arch)
     if a.wd > 0:
@@ -211,12 +211,12 @@ def main() -> None:
     train_s = time.perf_counter() - t0
     # read after training: a held-out folder may still be filling while this trains
     held = [to_data(g) for d in a.heldout for s, g in load_samples(Path(d))
-            if "vi" in g and in_range(s, a.heldout_seeds)]  # fmt: skip
+            if "vi" in g and in_range(s, a.heldout_seeds)]
     model = judged
 
     out = {"name": a.name, "args": vars(a), "train_clip_m": clip,
            "train_mean_m": round(train_mean, 3), "train_s": round(train_s, 1),
-           "val_curve": curve}  # fmt: skip
+           "val_curve": curve}
     out["final"] = {
         "step": step,
         "train": scores(model, train, train_mean),
@@ -227,7 +227,7 @@ def main() -> None:
             "args": vars(a), "train_clip_m": clip,
             "data": {"path": a.data, "seeds": a.seeds, "val_seeds": sorted(val_seeds),
                      "graphs_train": len(train), "graphs_val": len(val)},
-            "graph": {"subgoal_class_radius_cells": 0, "goal_offset_features": True}}  # fmt: skip
+            "graph": {"subgoal_class_radius_cells": 0, "goal_offset_features": True}}
     save_model(model, out_dir / "models" / f"{a.name}_final.pt", {**card, "checkpoint": "final"})
     model.load_state_dict(best[2])
     out["best"] = {

@@ -60,7 +60,7 @@ def frontier_rows(scenario: Scenario, model, card: dict, data_root: str, seeds: 
             offset_m = x[keep, NUM_NODE_FEATURES : NUM_NODE_FEATURES + 2] * GOAL_OFFSET_SCALE_M
             end = hallway_end(world, offset_m + np.asarray(world.goal_xy_m))
         rows.append(np.column_stack([out[keep], s["vi"].numpy()[keep], np.full(len(end), first),
-                                     end]))  # fmt: skip
+                                     end]))
     return rows, len(views)
 
 
@@ -80,7 +80,7 @@ def voi_figures(
         raise ValueError(f"{data_root}: no V_I-labelled graphs of seeds {seeds}")
     pred, label, first, end = np.concatenate(rows).T
     figures: dict = {"model": model_path, "data": data_root, "maps": maps,
-                     "frontiers": len(pred)}  # fmt: skip
+                     "frontiers": len(pred)}
     figures["vi_rmse_m"] = round(float(np.sqrt(np.mean((pred - label) ** 2))), 2)
     figures["mean_baseline_rmse_m"] = round(float(label.std()), 2)
     for lo, hi in zip(CALIBRATION_BINS_M[:-1], CALIBRATION_BINS_M[1:], strict=True):
@@ -97,7 +97,7 @@ def _means(k: np.ndarray, pred: np.ndarray, label: np.ndarray) -> dict:
     if not k.any():
         return {"n": 0}
     return {"n": int(k.sum()), "mean_pred_m": round(float(pred[k].mean()), 1),
-            "mean_label_m": round(float(label[k].mean()), 1)}  # fmt: skip
+            "mean_label_m": round(float(label[k].mean()), 1)}
 
 
 def hallway_end(world, xy_m: np.ndarray) -> np.ndarray:

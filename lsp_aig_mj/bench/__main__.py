@@ -29,7 +29,7 @@ def build_parser() -> OneLineParser:
     p_sim.add_argument("--sim-seconds", type=float, default=20.0)
     p_sim.add_argument("--repeats", type=int, default=5)
     p_sim.add_argument("--baseline", metavar="SCENARIO",
-                       help="also time SCENARIO (no --set), in turn; give the ratios")  # fmt: skip
+                       help="also time SCENARIO (no --set), in turn; give the ratios")
     p_plan = sub.add_parser("planner", help="replan latency and trial speed per planner")
     p_plan.add_argument("--scenario", default=str(SCENARIOS / "parallel.yaml"))
     p_plan.add_argument("--planners", default="naive")
@@ -39,7 +39,7 @@ def build_parser() -> OneLineParser:
     p_data.add_argument("--seeds", default="0,1", help="comma-separated seeds")
     p_data.add_argument("--labels", default="lsp", help="comma-separated: lsp, voi")
     p_data.add_argument("--modes", default="kinematic,physics",
-                        help="comma-separated datagen modes for --labels lsp")  # fmt: skip
+                        help="comma-separated datagen modes for --labels lsp")
     p_data.add_argument("--model", help="LSP-GNN model for voi (default: the scenario's)")
     p_data.add_argument("--voi-every", type=int, help="default: the scenario's datagen.voi_every")
     p_data.add_argument("--against", metavar="DIR",
@@ -60,7 +60,7 @@ def _sim(scenario: Scenario, args: argparse.Namespace) -> dict:
 
     if args.baseline:
         return bench_sim_against(scenario, load_scenario(args.baseline), args.seed,
-                                 args.sim_seconds, args.repeats)  # fmt: skip
+                                 args.sim_seconds, args.repeats)
     return bench_sim(scenario, args.seed, args.sim_seconds, args.repeats)
 
 
@@ -77,7 +77,7 @@ def _datagen(scenario: Scenario, args: argparse.Namespace) -> dict:
 
     return bench_datagen(args.scenario, args.overrides, _seed_list(args.seeds),
                          args.labels.split(","), args.modes.split(","), args.model,
-                         args.voi_every, Path(args.against) if args.against else None)  # fmt: skip
+                         args.voi_every, Path(args.against) if args.against else None)
 
 
 def _eval(scenario: Scenario, args: argparse.Namespace) -> dict:

@@ -63,7 +63,7 @@ def timed_datagen(tree: Path, job: dict) -> dict:
     """Graphs, wall seconds and graphs/s of ``job`` on the package of ``tree`` (a subprocess)."""
     env = {**os.environ, "PYTHONPATH": str(tree), "OMP_NUM_THREADS": "1"}
     done = subprocess.run([sys.executable, "-c", _RUNNER, json.dumps(job)], cwd=tree, env=env,
-                          capture_output=True, text=True, check=False)  # fmt: skip
+                          capture_output=True, text=True, check=False)
     if done.returncode != 0:
         tail = done.stderr.strip().splitlines()[-1:] or ["no output"]
         raise RuntimeError(f"bench datagen on {tree}: {tail[0]}")
@@ -90,17 +90,17 @@ def bench_datagen(
     model = str(Path(model or sc.planner.models.get("lsp", "")).resolve())
     every = int(voi_every or sc.datagen.voi_every)
     figures: dict = {"env": sc.environment.name, "seeds": seeds, "load_avg_1m_before":
-                     os.getloadavg()[0], "against": str(against) if against else None}  # fmt: skip
+                     os.getloadavg()[0], "against": str(against) if against else None}
     for kind in labels:
         for mode in modes if kind == "lsp" else ["kinematic"]:
             job = {"scenario": str(Path(scenario_path).resolve()), "overrides": overrides,
                    "seeds": seeds, "labels": kind, "mode": mode,
-                   "model": model if kind == "voi" else None, "voi_every": every}  # fmt: skip
+                   "model": model if kind == "voi" else None, "voi_every": every}
             entry = {"this": timed_datagen(HERE, job)}
             if against is not None:
                 entry["against"] = timed_datagen(Path(against).resolve(), job)
                 entry["speedup"] = (entry["this"]["graphs_per_s_per_worker"]
-                                    / entry["against"]["graphs_per_s_per_worker"])  # fmt: skip
+                                    / entry["against"]["graphs_per_s_per_worker"])
             figures[f"{kind}_{mode}"] = entry
     figures["load_avg_1m_after"] = os.getloadavg()[0]
     return figures

@@ -70,7 +70,7 @@ def bench_eval(
     seeds = range(start, start + trials)
     figures: dict = {"env": sc.environment.name, "planner": planner, "trials": trials,
                      "sim_seconds": sim_seconds, "cpus": os.cpu_count(),
-                     "load_avg_1m_before": os.getloadavg()[0]}  # fmt: skip
+                     "load_avg_1m_before": os.getloadavg()[0]}
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         wall_1, costs_1, trial_1 = _timed_batch(sc, planner, seeds, 1, "process", root / "w1")

@@ -82,7 +82,7 @@ def bench_planner(scenario: Scenario, planners: list[str], seeds: list[int]) -> 
         }
     )
     figures: dict = {"env": scenario.environment.name, "seeds": seeds,
-                     "warmup_s": round(warm_up(), 3)}  # fmt: skip
+                     "warmup_s": round(warm_up(), 3)}
     graphs: list = []
     with tempfile.TemporaryDirectory() as tmp:
         for planner in planners:
@@ -132,7 +132,7 @@ def network_floor_ms(scenario: Scenario, graphs: list, most: int = 200) -> dict[
         model, _ = load_model(path, kind=kind)
         compiled = CompiledGNN(model)
         tensors = [tuple(torch.from_numpy(a) for a in (g.x, g.edge_index, g.edge_attr))
-                   for g in graphs]  # fmt: skip
+                   for g in graphs]
         times = {"torch_geometric": [], "compiled": []}
         diff = 0.0
         for g, t in zip(graphs, tensors, strict=True):

@@ -131,8 +131,8 @@ def bench_sim_against(
     for key, figures in runs.items():
         first = figures[0]
         out[key] = {k: (float(np.median([f[k] for f in figures])) if isinstance(v, float) else v)
-                    for k, v in first.items()}  # fmt: skip
+                    for k, v in first.items()}
         out[key]["repeats"] = repeats
     ratio = {k: out["scenario"][k] / out["baseline"][k]
-             for k in ("raw_steps_per_s", "loop_steps_per_s", "rtf")}  # fmt: skip
+             for k in ("raw_steps_per_s", "loop_steps_per_s", "rtf")}
     return {**out, "scenario_over_baseline": ratio}

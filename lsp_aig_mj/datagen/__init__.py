@@ -31,4 +31,4 @@ from lsp_aig_mj.datagen.samples import datagen_scenario, generate_seed, mixed_pl
 __all__ = [
     "crash_file", "datagen_scenario", "generate_seed", "mixed_planner", "run_datagen",
     "sample_from",
-]  # fmt: skip
+]

@@ -38,10 +38,10 @@ def _check_label_options(args: argparse.Namespace, out: Path, scenario: Scenario
         from lsp_aig_mj.learning.graph import graph_params
 
         wanted = (scenario.datagen.graph.model_dump() if args.labels == "lsp"
-                  else dict(load_model(args.model)[1].get("graph", {})))  # fmt: skip
+                  else dict(load_model(args.model)[1].get("graph", {})))
         if graph_params(before.get("graph", {})) != graph_params(wanted):
             raise ConfigError(f"--out {out}: graphs built with other datagen.graph settings "
-                              f"({before.get('graph', {})}); use another --out")  # fmt: skip
+                              f"({before.get('graph', {})}); use another --out")
         sha = before.get("model", {}).get("sha256")
         if args.model and sha and sha != file_sha256(args.model):
             raise ConfigError(f"--out {out}: made with another --model ({before['model']['file']})")
@@ -59,17 +59,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", help="dataset folder (default data/<scenario>/<labels>)")
     p.add_argument("--labels", choices=("lsp", "voi"), default="lsp",
                    help="lsp: P_S, R_S, R_E (mixed known/naive robot); voi: also V_I "
-                   "(robot follows the LSP-GNN policy of --model)")  # fmt: skip
+                   "(robot follows the LSP-GNN policy of --model)")
     p.add_argument("--model", help="LSP-GNN model file (lsp_gnn.pt), for --labels voi")
     p.add_argument("--voi-every", type=int, metavar="K",
                    help="--labels voi: label every K-th replan (default: the scenario's "
-                   "datagen.voi_every)")  # fmt: skip
+                   "datagen.voi_every)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--backend", choices=("process", "ray"), default="process",
                    help="process: a spawn pool of --workers; ray: one Ray task per seed")
     p.add_argument("--address", help="--backend ray: the cluster to join (default: a local one)")
     p.add_argument("--no-progress", action="store_true")
-    args = p.parse_args(argv)  # fmt: skip
+    args = p.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario, args.overrides)
         seeds = parse_seed_range(args.seeds)
@@ -94,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
     command = "python -m lsp_aig_mj.datagen " + " ".join(argv if argv is not None else sys.argv[1:])
     manifest = run_datagen(scenario, seeds, out, args.workers, not args.no_progress, command,
                            args.labels, args.model, args.voi_every, args.backend,
-                           args.address)  # fmt: skip
+                           args.address)
     crashed = manifest["crashed_seeds"]
     print(
         f"{out}: {manifest['finished_seeds']} seeds, {manifest['graphs']} graphs "

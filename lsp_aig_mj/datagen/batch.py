@@ -81,7 +81,7 @@ def run_datagen(
     t0 = time.perf_counter()
     jobs = [(scenario, s, str(out_root), labels, model_path, voi_every) for s in todo]
     bar = tqdm(total=len(seeds), initial=len(seeds) - len(todo), desc="datagen", unit="trial",
-               disable=not progress)  # fmt: skip
+               disable=not progress)
     made, crashed = 0, []
     for seed, n, _, error in _results(jobs, workers, backend, address):
         made += n
@@ -99,7 +99,7 @@ def run_datagen(
         "workers": workers,
         "backend": backend,
         "crashed_seeds": sorted(crashed),
-    })  # fmt: skip
+    })
     if labels == "voi":
         from lsp_aig_mj.files import file_sha256
         from lsp_aig_mj.learning.models import load_model
@@ -154,7 +154,7 @@ def _ray_results(jobs: list[tuple], workers: int, address: str | None):
 
 
 def _manifest(scenario: Scenario, seeds: range, out_root: Path, command: str, labels: str,
-              model_path: str | None, voi_every: int) -> dict:  # fmt: skip
+              model_path: str | None, voi_every: int) -> dict:
     """What the folder holds: the manifest ``train`` reads (this run's figures added after).
 
     It describes the whole folder, not this run's range: a dataset grown in several

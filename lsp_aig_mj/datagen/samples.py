@@ -113,7 +113,7 @@ def mixed_planner(sc: Scenario, world: World, seed: int) -> MixedPlanner:
         world.occupancy, rng, 0.0 if naive_only else d.switch_prob, detour,
         resolution_m=world.resolution_m, inflation_m=sc.planning.inflation_m,
         min_frontier_size_m=sc.planning.min_frontier_size_m,
-    )  # fmt: skip
+    )
     if naive_only:
         planner.use_known = False
     return planner
@@ -144,9 +144,9 @@ class LspLabels(TrialObserver):
             return
         pmap, goal = state.partial_map, self.goal_xy_m
         labels = label_frontiers(None, pmap, frontiers, pose.xy, goal, self.inflation_m,
-                                 known_grid=self.known_grid, cache=self.label_cache)  # fmt: skip
+                                 known_grid=self.known_grid, cache=self.label_cache)
         graph = build_graph(pmap, frontiers, goal, inflation_m=self.inflation_m,
-                            cache=self.graph_cache, **self.graph_params)  # fmt: skip
+                            cache=self.graph_cache, **self.graph_params)
         self.samples.append(sample_from(graph, labels))
 
 
@@ -182,7 +182,7 @@ def _voi_samples(
     # The base policy as the scenario deploys it (the same switch margin too).
     planner = LspGnnPlanner(model_path, **learned_params(sc, world))
     labeller = VoiLabeller(world, planner, sc.planning.inflation_m, voi_every,
-                           graph_cache=planner.cache.graph)  # fmt: skip
+                           graph_cache=planner.cache.graph)
     spec = TrialSpec(sc, "datagen", seed, trial_dir, mode="kinematic")
     summary = run_trial(spec, planner=planner, observers=[VoiLabels(labeller)])
     samples = []

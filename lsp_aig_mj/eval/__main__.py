@@ -76,10 +76,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--address", help="Ray cluster address (--backend ray; default: a local one)")
     p.add_argument("--out", help="output folder (default logs/eval/<scenario>)")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario field, e.g. limits.max_sim_time_s=300")  # fmt: skip
+                   help="override a scenario field, e.g. limits.max_sim_time_s=300")
     p.add_argument("--rerun", metavar="PLANNERS",
                    help="discard OUT's trials of these planners and run them again "
-                        "(after retraining a model they use)")  # fmt: skip
+                        "(after retraining a model they use)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p.parse_args(argv)
 
@@ -103,7 +103,7 @@ def eval_scenario(scenario: Scenario) -> Scenario:
     quiet_log = scenario.logging.model_copy(update={"live": False, "realtime": False})
     return scenario.model_copy(update={
         "render": scenario.render.model_copy(update={"enabled": False}), "logging": quiet_log,
-    })  # fmt: skip
+    })
 
 
 def _outcome_fields(scenario: Scenario) -> dict:
@@ -229,7 +229,7 @@ def validate(args: argparse.Namespace) -> EvalPlan:
     out = Path(args.out or Path("logs") / "eval" / scenario.name)
     record = check_out_dir(out, scenario, planners, rerun)
     return EvalPlan(scenario, str(args.scenario), planners, seeds, out, args.workers,
-                    args.backend, args.address, rerun, record)  # fmt: skip
+                    args.backend, args.address, rerun, record)
 
 
 def make_jobs(plan: EvalPlan) -> list[TrialJob]:

@@ -168,7 +168,7 @@ def planner_stats(rows: list[dict]) -> dict[str, PlannerStats]:
         success = float(np.mean([_bool(r.get("success")) for r in mine]))
         stats[planner] = PlannerStats(planner, len(mine), int(ok.sum()), success,
                                       *_mean_ci(cost[ok]), *_mean_ci(cells[ok]),
-                                      _behaviours(mine))  # fmt: skip
+                                      _behaviours(mine))
     return stats
 
 
@@ -203,7 +203,7 @@ def improvement(rows: list[dict], baseline: str, reference: str) -> Improvement:
         (float(np.percentile(saving, 2.5)), float(np.percentile(saving, 97.5))),
         100.0 * mean_saving / float(base.mean()) if base.mean() else math.nan,
         (float(np.nanpercentile(pct, 2.5)), float(np.nanpercentile(pct, 97.5))),
-    )  # fmt: skip
+    )
 
 
 def pick_reference(planners: Iterable[str], reference: str = "lsp_aig") -> str | None:
@@ -288,7 +288,7 @@ def scatter_plot(rows: list[dict], baseline: str, reference: str, path: Path) ->
     ax.plot([0, hi], [0, hi], color="0.5", lw=1, ls="--", label="y = x")
     ax.scatter(base, ref, s=16, alpha=0.8, color="tab:blue", label="seed")
     ax.set(xlim=(0, hi), ylim=(0, hi), aspect="equal", xlabel=f"{baseline} cost (m)",
-           ylabel=f"{reference} cost (m)")  # fmt: skip
+           ylabel=f"{reference} cost (m)")
     mb, mr = (float(x.mean()) if len(x) else math.nan for x in (base, ref))
     ax.set_title(
         f"{reference} {_f(mr, 1)} m vs {baseline} {_f(mb, 1)} m ({len(base)} seeds)", fontsize=10

@@ -97,7 +97,7 @@ def _stub_summary(job: TrialJob, termination: str, wall_s: float, error: str = "
     sc = job.scenario
     summary = dict(scenario=sc.name, environment=sc.environment.name, planner=job.planner,
                    seed=job.seed, success=False, termination=termination, cost_m=None,
-                   cost_cells=None, wall_time_s=round(wall_s, 3))  # fmt: skip
+                   cost_cells=None, wall_time_s=round(wall_s, 3))
     return summary | ({"error": error} if error else {})
 
 
@@ -171,7 +171,7 @@ class _Pool:
         self._pool = futures.ProcessPoolExecutor(
             workers, mp_context=ctx, initializer=_init_pool_worker,
             initargs=(self._stop_event, use_torch),
-        )  # fmt: skip
+        )
         self.capacity = workers
 
     def submit(self, job: TrialJob) -> futures.Future:
@@ -290,7 +290,7 @@ def run_batch(
     jobs = list(jobs)
     todo = _unfinished(jobs, result)
     bar = tqdm(total=len(jobs), initial=result.skipped, desc="eval", unit="trial",
-               disable=not progress, dynamic_ncols=True)  # fmt: skip
+               disable=not progress, dynamic_ncols=True)
     try:
         if todo:
             use_torch = any(job.use_torch for job in todo)

@@ -69,7 +69,7 @@ __all__ = [
     "GRAPH_PARAMS", "NUM_NODE_FEATURES", "GraphCache", "PartialMapGraph", "build_graph",
     "graph_params",
     "node_targets", "num_node_features", "params_width", "to_pyg",
-]  # fmt: skip
+]
 
 
 GRAPH_PARAMS = {
@@ -179,7 +179,7 @@ def build_graph(
     """
     ids = _frontier_ids(frontiers)
     params = (float(node_spacing_cells), int(class_radius_cells), int(subgoal_class_radius_cells),
-              bool(goal_offset_features), float(inflation_m))  # fmt: skip
+              bool(goal_offset_features), float(inflation_m))
     if cache is None:
         return _build(partial_map, frontiers, ids, goal_xy_m, params, planning_grid, None)
     key = _GraphKey.of(partial_map, frontiers, goal_xy_m, params)
@@ -205,7 +205,7 @@ class _GraphKey:
         fronts = tuple((int(f.id), tuple(f.subgoal_rc)) for f in frontiers)
         return cls(partial_map.occupancy.copy(), partial_map.semantic.copy(),
                    (partial_map.resolution_m, goal, fronts, params),
-                   [np.array(f.cells) for f in frontiers])  # fmt: skip
+                   [np.array(f.cells) for f in frontiers])
 
     def __eq__(self, other) -> bool:
         return (
@@ -219,7 +219,7 @@ class _GraphKey:
 def _build(
     partial_map: PartialMap, frontiers: list[Frontier], ids: list[int], goal_xy_m, params: tuple,
     planning_grid: PlanningGrid | None, cache: GraphCache | None,
-) -> PartialMapGraph:  # fmt: skip
+) -> PartialMapGraph:
     """The graph itself (:func:`build_graph`; ``params`` in its keyword order)."""
     node_spacing_cells, class_radius_cells, subgoal_class_radius_cells = params[:3]
     goal_offset_features, inflation_m = params[3:]

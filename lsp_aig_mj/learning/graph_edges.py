@@ -71,7 +71,7 @@ def attach_subgoals(
     """
     vertex, dist = _attach(np.ascontiguousarray(free, np.bool_),
                            np.ascontiguousarray(vert_rc, np.int64),
-                           np.ascontiguousarray(sub_rc, np.int64))  # fmt: skip
+                           np.ascontiguousarray(sub_rc, np.int64))
     out = []
     for k, (r, c) in enumerate(sub_rc.tolist()):
         if vertex[k] >= 0:

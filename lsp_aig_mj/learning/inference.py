@@ -82,10 +82,10 @@ class CompiledGNN:
         self.arch: Architecture = model.arch
         sd = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in model.state_dict().items()}
         edge_weight = np.stack([sd.pop(f"convs.{i}.lin_edge.weight")[:, 0]
-                                for i in range(self.arch.layers)])  # fmt: skip
+                                for i in range(self.arch.layers)])
         # Linear layers' weights transposed, so each is one contiguous product x @ W^T.
         sd = {k: v.T.copy() if v.ndim == 2 and not k.startswith("norms") else v
-              for k, v in sd.items()}  # fmt: skip
+              for k, v in sd.items()}
         layers = range(self.arch.layers)
 
         def stack(name: str) -> np.ndarray:
@@ -93,12 +93,12 @@ class CompiledGNN:
 
         self._encoder = tuple(np.ascontiguousarray(sd[k]) for k in
                               ("encoder.0.weight", "encoder.0.bias", "encoder.2.weight",
-                               "encoder.2.bias"))  # fmt: skip
+                               "encoder.2.bias"))
         self._convs = (
             stack("lin_l.weight"), stack("lin_l.bias"), stack("lin_r.weight"),
             stack("lin_r.bias"), np.ascontiguousarray(edge_weight),
             stack("att")[:, 0].copy(), stack("bias"),
-        )  # fmt: skip
+        )
         norms = [np.stack([sd[f"norms.{i}.{k}"] for i in layers]) for k in ("weight", "bias")]
         self._norms = tuple(np.ascontiguousarray(a) for a in norms)
         hidden = self.arch.hidden
@@ -110,7 +110,7 @@ class CompiledGNN:
             ctx_w = np.zeros((self.arch.layers, hidden, hidden), np.float32)
             ctx_b = np.zeros((self.arch.layers, hidden), np.float32)
             head = (np.eye(hidden, dtype=np.float32), np.zeros(hidden, np.float32),  # identity
-                    sd["head.weight"], sd["head.bias"])  # fmt: skip
+                    sd["head.weight"], sd["head.bias"])
         self._context = (np.ascontiguousarray(ctx_w), np.ascontiguousarray(ctx_b))
         self._head = tuple(np.ascontiguousarray(a) for a in head)
 
@@ -123,13 +123,13 @@ class CompiledGNN:
             graph.x, graph.source, graph.ptr, graph.edge_feature, *self._encoder, *self._convs,
             *self._norms, *self._context, *self._head, int(self.arch.heads),
             bool(self.arch.context), last,
-        )  # fmt: skip
+        )
         if self.arch.kind == "lsp":
             # Costs are non-negative: softplus, as torch computes it (threshold 20).
             costs = out[:, 1:]
             soft = np.where(costs > 20, costs, np.log1p(np.exp(np.minimum(costs, 20))))
             return np.concatenate([out[:, :1], soft.astype(np.float32) * np.float32(COST_SCALE_M)],
-                                  axis=1)  # fmt: skip
+                                  axis=1)
         return out * np.float32(COST_SCALE_M)
 
 
@@ -159,7 +159,7 @@ def _leaky(x, slope):
 
 @njit(cache=True)
 def _forward(x, source, ptr, feature, e0w, e0b, e2w, e2b, wl, bl, wr, br, we, att, cbias,
-             norm_w, norm_b, ctx_w, ctx_b, h0w, h0b, h2w, h2b, heads, context, last):  # fmt: skip
+             norm_w, norm_b, ctx_w, ctx_b, h0w, h0b, h2w, h2b, heads, context, last):
     """The whole forward pass (see the module docstring); the last layer only for the
     nodes ``last``, whose rows it returns."""
     n = x.shape[0]

@@ -108,7 +108,7 @@ def node_classes(
         return out
     out[need] = _window_majority(np.ascontiguousarray(sem), np.ascontiguousarray(valid),
                                  np.ascontiguousarray(cells[need], np.int64), int(radius),
-                                 NUM_CLASSES)  # fmt: skip
+                                 NUM_CLASSES)
     return out
 
 

@@ -96,7 +96,7 @@ def skeleton_graph(
     if len(pix) == 0:
         return np.zeros((0, 2), dtype=np.int64), []
     vertices, u, v, w = _trace(pix, nbr, cluster, cluster_rc, offset, float(spacing),
-                               MIN_LOOP_INTERIOR)  # fmt: skip
+                               MIN_LOOP_INTERIOR)
     return vertices, list(zip(u.tolist(), v.tolist(), w.tolist(), strict=True))
 
 
@@ -226,7 +226,7 @@ def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
                     path[0], path[1] = p, q
                     _add_branch(pix, path[:2], cluster[p], cluster[q], offset, spacing,
                                 min_interior, vertices, cluster_vertex, counts, eu, ev, ew,
-                                seen_pairs)  # fmt: skip
+                                seen_pairs)
                 continue
             m = _walk(nbr, cluster, visited, p, q, path)
             end = path[m - 1]
@@ -236,7 +236,7 @@ def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
             if cluster[end] >= 0:
                 _add_branch(pix, path[:m], cluster[p], cluster[end], offset, spacing,
                             min_interior, vertices, cluster_vertex, counts, eu, ev, ew,
-                            seen_pairs)  # fmt: skip
+                            seen_pairs)
     unvisited = np.flatnonzero(~visited)
     for p in unvisited:
         if visited[p]:
@@ -256,7 +256,7 @@ def _trace(pix, nbr, cluster, cluster_rc, offset, spacing, min_interior):
         m = _walk(nbr, cluster, visited, p, q, path)
         if path[m - 1] == p:
             _add_branch(pix, path[:m], cid, cid, offset, spacing, min_interior, vertices,
-                        cluster_vertex, counts, eu, ev, ew, seen_pairs)  # fmt: skip
+                        cluster_vertex, counts, eu, ev, ew, seen_pairs)
     n_e = counts[2]
     return vertices[: counts[0]].copy(), eu[:n_e].copy(), ev[:n_e].copy(), ew[:n_e].copy()
 
@@ -287,7 +287,7 @@ def _walk(nbr, cluster, visited, start, first, path):
 
 @njit(cache=True)
 def _add_branch(pix, path, c0, c1, offset, spacing, min_interior, vertices, cluster_vertex,
-                counts, eu, ev, ew, seen_pairs):  # fmt: skip
+                counts, eu, ev, ew, seen_pairs):
     """Cut the branch ``path`` from cluster ``c0`` to ``c1`` into pieces of about
     ``spacing`` (new vertices at the cuts) and add their edges, unless it is an artefact
     (a self-loop or duplicate with fewer than ``min_interior`` interior pixels).

@@ -61,7 +61,7 @@ _ZHANG_LUT = np.array([
     0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 3, 1, 3, 0, 0, 1, 3, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0,
     0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 2, 3, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0,
     3, 3, 0, 1, 0, 0, 0, 0, 2, 2, 0, 0, 2, 0, 0, 0,
-], dtype=np.uint8)  # fmt: skip
+], dtype=np.uint8)
 
 Run = tuple[np.ndarray, np.ndarray, np.ndarray]
 """A kept run: (padded input, removal passes, removals per pass)."""
@@ -114,7 +114,7 @@ def thin(space: np.ndarray, runs: ThinningRuns | None = None) -> np.ndarray:
     if nearest is not None:
         old, old_at, old_counts = nearest
         passes = _replay(flat, old.ravel(), _ZHANG_LUT, old_at, old_counts, removed_at,
-                         counts, cols, LOOK_BUDGET)  # fmt: skip
+                         counts, cols, LOOK_BUDGET)
     if passes < 0:
         passes = _fresh(flat.copy(), _ZHANG_LUT, removed_at, counts, cols)
     if runs is not None:

@@ -44,7 +44,7 @@ def to_data(sample: dict) -> Data:
         x=sample["x"].float(), edge_index=sample["edge_index"].long(),
         edge_attr=sample["edge_attr"].float(), subgoal_mask=sample["subgoal_mask"].bool(),
         **extra,
-    )  # fmt: skip
+    )
 
 
 def split_by_seed(seeds: list[int], val_fraction: float, rng_seed: int) -> set[int]:

@@ -99,7 +99,7 @@ class KnownGoalCost:
     def goal_distance_m(self, xy_m) -> float:
         rc = np.asarray(xy_m, float)[:2][::-1] / self.resolution_m - 0.5
         return float(ndimage.map_coordinates(self.field_m, rc.reshape(2, 1), order=1,
-                                             mode="nearest")[0])  # fmt: skip
+                                             mode="nearest")[0])
 
     def step_cost_m(self, path_xy_m: np.ndarray, step_m: float = STEP_M) -> float:
         """``Q_known``: length of the path's first step + goal distance from where it ends."""
@@ -131,7 +131,7 @@ def planner_state_kept(planner) -> Iterator[None]:
     tracker = getattr(planner, "tracker", None)
     saved_tracker = copy.deepcopy(vars(tracker)) if tracker is not None else None
     saved = {k: copy.copy(getattr(planner, k)) for k in ("estimates", "set_aside_ids")
-             if hasattr(planner, k)}  # fmt: skip
+             if hasattr(planner, k)}
     try:
         yield
     finally:
@@ -206,7 +206,7 @@ class VoiLabeller:
     """
 
     def __init__(self, world: World, planner, inflation_m: float = DEFAULT_INFLATION_M,
-                 label_every: int = 1, graph_cache: GraphCache | None = None):  # fmt: skip
+                 label_every: int = 1, graph_cache: GraphCache | None = None):
         self.world, self.planner = world, planner
         self.graph_cache = GraphCache() if graph_cache is None else graph_cache
         self.label_cache = LabelCache()
@@ -246,13 +246,13 @@ class VoiLabeller:
         labels, regions = label_frontiers_and_regions(
             None, partial_map, frontiers, robot_xy_m, self.goal_xy_m, self.inflation_m,
             known_grid=self.known_grid, cache=self.label_cache,
-        )  # fmt: skip
+        )
         # Before the plans on revealed maps: through the planner's graph cache, its graph
         # of this map is still the last one built, so it comes back without being rebuilt.
         graph = build_graph(
             partial_map, frontiers, self.goal_xy_m, inflation_m=self.inflation_m,
             cache=self.graph_cache, **self.graph_params,
-        )  # fmt: skip
+        )
         base_q = self.cost.step_cost_m(plan.path_xy_m)
         by_region: dict[object, float] = {}  # frontiers into the same region share one plan
         values: dict[int, float] = {}

@@ -227,7 +227,7 @@ def simplify_path_cells(path_rc: np.ndarray, traversable: np.ndarray) -> np.ndar
         return np.asarray(path_rc)
     pts = np.ascontiguousarray(path_rc, dtype=float)
     keep = _line_of_sight_keep(pts, np.ascontiguousarray(traversable, dtype=np.uint8),
-                               _LOS_MAX_AHEAD, float(_LOS_SAMPLES_PER_CELL))  # fmt: skip
+                               _LOS_MAX_AHEAD, float(_LOS_SAMPLES_PER_CELL))
     return pts[keep].astype(np.int64)
 
 

@@ -234,7 +234,7 @@ def component_of(
     rows, cols = box if box is not None else (slice(0, mask.shape[0]), slice(0, mask.shape[1]))
     out = np.zeros(mask.shape, dtype=bool)
     out[rows, cols] = _flood(np.ascontiguousarray(mask[rows, cols]), rc[0] - rows.start,
-                             rc[1] - cols.start)  # fmt: skip
+                             rc[1] - cols.start)
     return out
 
 

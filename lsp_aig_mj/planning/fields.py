@@ -197,11 +197,11 @@ def _repair(passable, old_pass, cum, starts, cap):
     cell = np.empty(8 * cap + 64, np.int64)
     queued = np.zeros(flat_pass.size, np.uint8)
     pops, lost, opened = _lose(changed, flat_pass, flat_cum, is_start, offs, queued, head, nxt,
-                               cell, top, cap)  # fmt: skip
+                               cell, top, cap)
     if pops < 0:
         return False
     return _settle(lost, opened, flat_pass, flat_cum, offs, queued, head, nxt, cell, buckets,
-                   cap - pops)  # fmt: skip
+                   cap - pops)
 
 
 @njit(cache=True)
@@ -218,7 +218,7 @@ def _lose(changed, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell,
         elif flat_cum[p] < np.inf:
             lost.append(p)
             used = _drop(p, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
-                         top)  # fmt: skip
+                         top)
             if used < 0:
                 return -1, lost, opened
     pops = 0
@@ -240,7 +240,7 @@ def _lose(changed, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell,
                 continue
             lost.append(c)
             used = _drop(c, flat_pass, flat_cum, is_start, offs, queued, head, nxt, cell, used,
-                         top)  # fmt: skip
+                         top)
             if used < 0:
                 return -1, lost, opened
     return pops, lost, opened

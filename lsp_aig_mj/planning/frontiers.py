@@ -78,7 +78,7 @@ def _free_box(occupancy: np.ndarray) -> tuple[slice, slice] | None:
     cols = np.flatnonzero(free.any(axis=0))
     r1, c1 = occupancy.shape
     return (slice(max(rows[0] - 1, 0), min(rows[-1] + 2, r1)),
-            slice(max(cols[0] - 1, 0), min(cols[-1] + 2, c1)))  # fmt: skip
+            slice(max(cols[0] - 1, 0), min(cols[-1] + 2, c1)))
 
 
 def detect_frontiers(

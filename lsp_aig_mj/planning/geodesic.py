@@ -195,7 +195,7 @@ class Search:
             self._cum = np.full(passable.shape, np.inf)
             self._trace = np.full(passable.shape, NOT_REACHED, np.int8)
             if _dijkstra(passable, flat_starts, group, ends is not None, need,
-                         bool(find_all_ends), self._cum, self._trace, cap):  # fmt: skip
+                         bool(find_all_ends), self._cum, self._trace, cap):
                 break
             cap *= 8
         self.costs = self._cum[1:-1, 1:-1].copy()

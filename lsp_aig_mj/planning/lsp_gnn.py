@@ -166,7 +166,7 @@ class LspGnnPlanner(Planner):
         graph = build_graph(
             partial_map, frontiers, goal_xy_m, inflation_m=self.inflation_m,
             planning_grid=planning_grid, cache=self.cache.graph, **self.graph_params,
-        )  # fmt: skip
+        )
         self.timer.lap("graph")
         if graph is self._last_outputs[0]:
             # build_graph gave back its last graph (same map, frontiers and goal): so
@@ -217,12 +217,12 @@ class LspGnnPlanner(Planner):
                 grid.known_traversable, grid.passable, robot_rc, goal_rc
             )
             path_xy = cells_to_path_xy(known_path, grid.known_traversable, robot_xy_m,
-                                       goal_xy_m, res)  # fmt: skip
+                                       goal_xy_m, res)
             self.timer.lap("path")
             return Plan(
                 path_xy, np.asarray(goal_xy_m, float)[:2].copy(), None, True,
                 path_cost_m(known_path, res), frontiers, {},
-            )  # fmt: skip
+            )
         usable = [f for f in frontiers if f.id not in self.set_aside_ids] or frontiers
         cands, d_robot, d_goal = self._reachable(grid, goal_rc, robot_field, usable)
         if not cands and len(usable) < len(frontiers):
@@ -238,7 +238,7 @@ class LspGnnPlanner(Planner):
             self.timer.lap("path")
             return self.failed(frontiers, f"no path through frontier {chosen.id}")
         path_xy = cells_to_path_xy(path_rc, grid.optimistic_traversable, robot_xy_m, goal_xy_m,
-                                   res)  # fmt: skip
+                                   res)
         self.timer.lap("path")
         return Plan(
             path_xy_m=path_xy,
@@ -248,7 +248,7 @@ class LspGnnPlanner(Planner):
             cost_m=cost,
             frontiers=frontiers,
             frontier_values=values,
-        )  # fmt: skip
+        )
 
     def _choose(self, grid, cands, d_robot, d_goal, est) -> tuple[object, float, dict]:
         """The frontier to go through, the search's expected cost, and the per-frontier
@@ -305,11 +305,11 @@ class LspGnnPlanner(Planner):
             return self.failed(frontiers, "no frontier reachable from the robot and the goal")
         res = grid.resolution_m
         path_xy = cells_to_path_xy(path_rc, grid.optimistic_traversable, robot_xy_m, goal_xy_m,
-                                   res)  # fmt: skip
+                                   res)
         chosen = first_frontier_on_path(path_rc, occ, frontiers)
         return Plan(path_xy, np.asarray(goal_xy_m, float)[:2].copy(), chosen, False,
                     path_cost_m(path_rc, res), frontiers, {},
-                    reason="no frontier reachable from both: the optimistic path")  # fmt: skip
+                    reason="no frontier reachable from both: the optimistic path")
 
     def _path_through(self, grid, occ, frontiers, chosen, robot_rc, goal_rc) -> np.ndarray:
         """Shortest path to the goal entering unknown space only through ``chosen``."""
@@ -329,9 +329,9 @@ def _graph_mismatch(lsp_path, lsp_graph: dict, voi_path, voi_graph: dict) -> str
     diff = ", ".join(
         f"{k} {lsp_graph.get(k)!r} vs {voi_graph.get(k)!r}"
         for k in sorted(set(lsp_graph) | set(voi_graph)) if lsp_graph.get(k) != voi_graph.get(k)
-    )  # fmt: skip
+    )
     return (f"{lsp_path} and {voi_path} build different graphs ({diff}): use a V_I model "
-            "trained on data of that LSP model")  # fmt: skip
+            "trained on data of that LSP model")
 
 
 def _card_graph(path, card: dict, in_features: int) -> dict:

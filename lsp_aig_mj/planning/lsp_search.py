@@ -235,7 +235,7 @@ def _search(D, F, P, S, E) -> SearchResult:
     q, order = _first_and_order(D, F, P, c, _cost_to_go(F, P, c))
     first = int(order[0])
     return SearchResult(first=first, order=tuple(order.tolist()), cost=float(q[first]),
-                        q_values=q)  # fmt: skip
+                        q_values=q)
 
 
 def best_ordering(

@@ -65,7 +65,7 @@ def probe_backend(backend: str | None = None) -> None:
     backend = backend or os.environ.get("MUJOCO_GL", "egl")
     env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
     res = subprocess.run([sys.executable, "-c", PROBE_CODE], env=env, capture_output=True,
-                         text=True, timeout=120)  # fmt: skip
+                         text=True, timeout=120)
     if res.returncode != 0:
         lines = [ln.strip() for ln in res.stderr.splitlines() if ln.strip()]
         reason = lines[0] if lines else f"exit code {res.returncode}"
@@ -94,7 +94,7 @@ def write_video(path: Path, frames: list[np.ndarray], fps: float = 5.0) -> None:
     images = [Image.fromarray(f) for f in frames]
     write_atomic(path, lambda fh: images[0].save(fh, format="GIF", save_all=True,
                                                  append_images=images[1:],
-                                                 duration=int(1000 / fps), loop=0))  # fmt: skip
+                                                 duration=int(1000 / fps), loop=0))
 
 
 class TopDownRenderer:

@@ -96,7 +96,7 @@ class SemanticLidar:
         mujoco.mj_multiRay(
             self.model, data, origin, vec.reshape(-1), self.geomgroup, 1, -1,
             self._geomid, self._dist, None, self.num_rays, self.cfg.range_m,
-        )  # fmt: skip
+        )
         n = self.cfg.num_beams
         dist, gid = self._dist, self._geomid
         cls = self.geom_class[gid]  # gid -1 reads the last entry; masked below

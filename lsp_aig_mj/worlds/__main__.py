@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("env", choices=tuple(WORLDS), help="environment")
     p.add_argument("--seed", type=_seed, default=0, help="non-negative integer (default 0)")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
-                   help="a world parameter (a YAML value), e.g. map=office.yaml")  # fmt: skip
+                   help="a world parameter (a YAML value), e.g. map=office.yaml")
     p.add_argument("--json", action="store_true", help="print one JSON object on the last line")
     p.add_argument("--mjcf", metavar="OUT.xml", help="write the MuJoCo arena as MJCF")
     p.add_argument("--png", metavar="OUT.png", help="draw the map")
@@ -89,7 +89,7 @@ def stats(world: World, geoms: dict[str, int] | None) -> dict:
     """The JSON statistics of a world (``geoms`` from the sim layer)."""
     keep = ("goal_side", "goal_class", "cue_side", "map_room_end", "shortest_path_cells", "map",
             "map_resolution_m", "map_origin", "map_start_xy_m", "map_goal_xy_m",
-            "dropped_floor_cells")  # fmt: skip
+            "dropped_floor_cells")
     return {
         "env": world.env,
         "seed": world.seed,

@@ -95,7 +95,7 @@ def given_cell(name: str, xy_m, meta: MapMeta, mg: MapGrid) -> tuple[int, int] |
         lo = world_to_map(np.array([PAD_CELLS, PAD_CELLS]) * grid.RESOLUTION_M, meta)
         hi = world_to_map(np.array(shape[::-1]) * grid.RESOLUTION_M - grid.RESOLUTION_M, meta)
         raise MapFileError(f"{where} lies off the map (x {lo[0]:.2f}..{hi[0]:.2f}, "
-                           f"y {lo[1]:.2f}..{hi[1]:.2f} m in the map frame)")  # fmt: skip
+                           f"y {lo[1]:.2f}..{hi[1]:.2f} m in the map frame)")
     if mg.reachable[rc]:
         return rc
     cells = np.argwhere(mg.reachable)
@@ -103,11 +103,11 @@ def given_cell(name: str, xy_m, meta: MapMeta, mg: MapGrid) -> tuple[int, int] |
     near_xy = world_to_map(grid.cell_to_xy(near), meta)
     what = "in a wall" if mg.occupancy[rc] else "too close to a wall or cut off from the floor"
     raise MapFileError(f"{where} is {what} for the robot; the nearest usable point is "
-                       f"[{near_xy[0]:.2f}, {near_xy[1]:.2f}]")  # fmt: skip
+                       f"[{near_xy[0]:.2f}, {near_xy[1]:.2f}]")
 
 
 def draw_task(mg: MapGrid, rng: np.random.Generator, min_sep_cells: float,
-              start_rc: tuple | None, goal_rc: tuple | None, source: str) -> tuple:  # fmt: skip
+              start_rc: tuple | None, goal_rc: tuple | None, source: str) -> tuple:
     """``(start_rc, goal_rc)``: given cells kept, the others drawn from the reachable
     floor, the two at least ``min_sep_cells`` apart along the shortest path."""
     if start_rc is not None and goal_rc is not None:
@@ -128,14 +128,14 @@ def draw_task(mg: MapGrid, rng: np.random.Generator, min_sep_cells: float,
     raise MapFileError(f"{source}: no two points at least min_separation_m "
                        f"{min_sep_cells * grid.RESOLUTION_M:g} m apart along the shortest "
                        f"path (at most {best * grid.RESOLUTION_M:.1f} m found); "
-                       "lower min_separation_m")  # fmt: skip
+                       "lower min_separation_m")
 
 
 def load_grid(p: MapFileParams, seed: int) -> tuple[MapMeta, MapGrid]:
     """The map of ``seed`` on the grid, with the given start and goal checked."""
     pixels = read_map(map_yaml_for(p.map, seed))
     mg = map_grid(pixels, grid.RESOLUTION_M, p.inflation_m, p.unknown == "wall",
-                  p.speck_max_area_m2)  # fmt: skip
+                  p.speck_max_area_m2)
     given_cell("start_xy_m", p.start_xy_m, pixels.meta, mg)
     given_cell("goal_xy_m", p.goal_xy_m, pixels.meta, mg)
     return pixels.meta, mg
@@ -149,13 +149,13 @@ def generate(seed: int, **params) -> World:
     start, goal = draw_task(mg, rng, p.min_separation_m / grid.RESOLUTION_M,
                             given_cell("start_xy_m", p.start_xy_m, meta, mg),
                             given_cell("goal_xy_m", p.goal_xy_m, meta, mg),
-                            str(meta.yaml_path))  # fmt: skip
+                            str(meta.yaml_path))
     if start == goal:
         raise MapFileError(f"{meta.yaml_path}: start_xy_m and goal_xy_m lie in one grid cell")
     yaw = rng.uniform(-np.pi, np.pi) if p.start_yaw_rad is None else p.start_yaw_rad
     world = World(env=ENV, seed=seed, occupancy=mg.occupancy, semantic=mg.semantic, rooms=[],
                   start_xy_m=cell_xy(start), start_yaw_rad=float(yaw - meta.origin_yaw_rad),
-                  goal_xy_m=cell_xy(goal), floor_under_walls=True)  # fmt: skip
+                  goal_xy_m=cell_xy(goal), floor_under_walls=True)
     world, _ = finish(world, p.inflation_m, [])
     world.info.update(
         map=str(meta.yaml_path),

@@ -77,7 +77,7 @@ def resample_walls(walls: np.ndarray, px_m: float, cell_m: float) -> np.ndarray:
 
 
 def resample_classes(labels: np.ndarray | None, shape_px: tuple[int, int], px_m: float,
-                     cell_m: float) -> np.ndarray:  # fmt: skip
+                     cell_m: float) -> np.ndarray:
     """Each cell's most common floor class (ties: the lower code), padding included."""
     rows, _, n_rows = cell_pixel_ranges(shape_px[0], px_m, cell_m)
     cols, _, n_cols = cell_pixel_ranges(shape_px[1], px_m, cell_m)
@@ -102,19 +102,19 @@ class MapGrid:
 
 
 def keep_reachable(occupancy: np.ndarray, inflation_m: float, cell_m: float,
-                   source: str) -> tuple[np.ndarray, np.ndarray, int]:  # fmt: skip
+                   source: str) -> tuple[np.ndarray, np.ndarray, int]:
     """``(occupancy, reachable, dropped)``: the largest traversable component, the floor
     that touches it kept and every other floor cell made wall."""
     free = ~occupancy
     if not free.any():
         raise MapFileError(f"{source}: no free space: every cell is wall or unknown "
-                           "(check negate, the thresholds, or unknown: free)")  # fmt: skip
+                           "(check negate, the thresholds, or unknown: free)")
     trav = ~grid.inflate(occupancy, inflation_m, cell_m)
     labels, n = ndimage.label(trav, structure=_EIGHT)
     if n == 0:
         raise MapFileError(f"{source}: no floor wide enough for the robot at inflation_m "
                            f"{inflation_m} on {cell_m} m cells (widest free space is too "
-                           "narrow); lower inflation_m")  # fmt: skip
+                           "narrow); lower inflation_m")
     sizes = np.bincount(labels.ravel())
     sizes[0] = 0
     reachable = labels == int(sizes.argmax())
@@ -127,7 +127,7 @@ def keep_reachable(occupancy: np.ndarray, inflation_m: float, cell_m: float,
 
 
 def map_grid(pixels: MapPixels, cell_m: float, inflation_m: float, unknown_is_wall: bool,
-             speck_max_area_m2: float) -> MapGrid:  # fmt: skip
+             speck_max_area_m2: float) -> MapGrid:
     """The grid of a map read by :func:`lsp_aig_mj.worlds.map_io.read_map`."""
     px_m = pixels.meta.resolution_m
     walls = wall_pixels(pixels.values, unknown_is_wall)

@@ -109,7 +109,7 @@ def read_map_yaml(path: str | Path) -> MapMeta:
     occupied, free = _number(path, doc, "occupied_thresh"), _number(path, doc, "free_thresh")
     if not 0.0 <= free < occupied <= 1.0:
         raise MapFileError(f"{path}: free_thresh {free}, occupied_thresh {occupied}: "
-                           "expected 0 <= free_thresh < occupied_thresh <= 1")  # fmt: skip
+                           "expected 0 <= free_thresh < occupied_thresh <= 1")
     negate = doc.get("negate", 0)
     if negate not in (0, 1):  # True and False compare equal to 1 and 0
         raise MapFileError(f"{path}: negate: expected 0 or 1, got {negate!r}")
@@ -119,7 +119,7 @@ def read_map_yaml(path: str | Path) -> MapMeta:
     image = _image_path(path, doc, "image")
     labels = _image_path(path, doc, "labels") if doc.get("labels") is not None else None
     return MapMeta(path, image, resolution, (float(origin[0]), float(origin[1])),
-                   float(origin[2]), occupied, free, bool(negate), mode, labels)  # fmt: skip
+                   float(origin[2]), occupied, free, bool(negate), mode, labels)
 
 
 def read_image(path: Path, where: str = "") -> tuple[np.ndarray, np.ndarray | None, bool]:
@@ -138,7 +138,7 @@ def read_image(path: Path, where: str = "") -> tuple[np.ndarray, np.ndarray | No
                 im.load()
                 return _pixels(im)
     except (UnidentifiedImageError, Image.DecompressionBombError, OSError, ValueError,
-            SyntaxError):  # fmt: skip
+            SyntaxError):
         raise MapFileError(f"{where}{path} is not an image PIL can read (a map is a PGM or PNG)"
                            ) from None
 
@@ -215,7 +215,7 @@ def read_map(path: str | Path) -> MapPixels:
     pixels, alpha, _ = read_image(meta.image_path, f"{meta.yaml_path}: image: ")
     if min(pixels.shape[:2]) < 2:
         raise MapFileError(f"{meta.yaml_path}: image: {meta.image_path} has "
-                           f"{pixels.shape[1]}x{pixels.shape[0]} pixels: not a map")  # fmt: skip
+                           f"{pixels.shape[1]}x{pixels.shape[0]} pixels: not a map")
     values = occupancy_values(grey_of(pixels), alpha, meta)[::-1]
     labels = None
     if meta.labels_path is not None:

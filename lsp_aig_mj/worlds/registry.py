@@ -60,7 +60,7 @@ class WorldKind:
             return ()
         return tuple(name for name, f in self.params_model.model_fields.items()
                      if isinstance(f.json_schema_extra, dict)
-                     and f.json_schema_extra.get(PATH_MARK))  # fmt: skip
+                     and f.json_schema_extra.get(PATH_MARK))
 
     @property
     def required_params(self) -> tuple[str, ...]:

@@ -44,11 +44,11 @@ def one_trial(job: tuple[str, str, int, str]) -> dict:
     torch.set_num_threads(1)
     name, planner, seed, mode = job
     sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml",
-                       [f"planner.name={planner}", "logging.enabled=false"])  # fmt: skip
+                       [f"planner.name={planner}", "logging.enabled=false"])
     with tempfile.TemporaryDirectory() as tmp:
         s = run_trial(TrialSpec(sc, planner, seed, Path(tmp), mode=mode))
     return {"scenario": name, "planner": planner, "seed": seed, "mode": mode,
-            "cost_m": s["cost_m"], "termination": s["termination"]}  # fmt: skip
+            "cost_m": s["cost_m"], "termination": s["termination"]}
 
 
 def main(argv: list[str]) -> None:
@@ -65,17 +65,17 @@ def main(argv: list[str]) -> None:
     chosen = names or list(SCENARIOS)
     every = [(name, planner, seed, mode) for mode in MODES for name in SCENARIOS
              for planner in planners_of(load_scenario(ROOT / "scenarios" / f"{name}.yaml"))
-             for seed in SEEDS]  # fmt: skip
+             for seed in SEEDS]
     chosen_job = lambda job: job[0] in chosen and (only is None or job[1] in only)  # noqa: E731
     jobs = [job for job in every if chosen_job(job)]
     with ProcessPoolExecutor(2, mp_context=mp.get_context("spawn")) as pool:
         trials = list(pool.map(one_trial, jobs))
     commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
-                            text=True).stdout.strip()  # fmt: skip
+                            text=True).stdout.strip()
     partial = bool(names) or only is not None
     old = json.loads(OUT.read_text()) if partial and OUT.exists() else {"trials": []}
     kept = [t for t in old["trials"]
-            if not chosen_job((t["scenario"], t["planner"], t["seed"], t["mode"]))]  # fmt: skip
+            if not chosen_job((t["scenario"], t["planner"], t["seed"], t["mode"]))]
     # An older file names one commit for every scenario.
     before = old.get("commits") or dict.fromkeys(SCENARIOS, old.get("commit"))
     commits = {**before, **dict.fromkeys(chosen, commit)}
@@ -86,7 +86,7 @@ def main(argv: list[str]) -> None:
     record = {"commits": {n: commits.get(n) for n in SCENARIOS},
               "recorded_with": "tests/data/record_costs.py's jobs, run on each scenario's "
                                "commit (trial.TrialSpec / run_trial; cost_m to 9 decimals)",
-              "trials": trials}  # fmt: skip
+              "trials": trials}
     tmp = OUT.with_suffix(".tmp")
     tmp.write_text(json.dumps(record, indent=1) + "\n")
     tmp.replace(OUT)
