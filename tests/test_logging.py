@@ -321,7 +321,7 @@ def test_inspect_truncated_log(run_file, tmp_path):
 
 
 @pytest.mark.e2e
-@pytest.mark.parametrize("case", ["random", "missing", "empty", "render_dir_missing"])
+@pytest.mark.parametrize("case", ["random", "missing", "empty", "render_dir_unwritable"])
 def test_inspect_bad_input_is_one_error_line(case, run_file, tmp_path):
     bad = tmp_path / "bad.mcap"
     args = [str(bad)]
@@ -330,8 +330,8 @@ def test_inspect_bad_input_is_one_error_line(case, run_file, tmp_path):
         bad.write_bytes(np.random.default_rng(0).bytes(4096))
     elif case == "empty":
         bad.write_bytes(b"")
-    elif case == "render_dir_missing":
-        args = [str(run_file), "--render", str(tmp_path / "nowhere" / "out.png")]
+    elif case == "render_dir_unwritable":  # a missing folder is made; this one cannot be
+        args = [str(run_file), "--render", "/proc/nowhere/out.png"]
         named = "out.png"
     res = inspect_cli(*args)
     assert res.returncode == 2

@@ -398,16 +398,25 @@ def test_cli_png_and_mjcf(tmp_path) -> None:
 
 
 @pytest.mark.e2e
+def test_cli_makes_the_folder_of_its_outputs(tmp_path) -> None:
+    """``--png logs/x.png`` from a directory with no ``logs/`` yet: the folder is made."""
+    png, xml = tmp_path / "new" / "map.png", tmp_path / "other" / "deep" / "arena.xml"
+    out = _cli("jint", "--seed", "2", "--png", str(png), "--mjcf", str(xml))
+    assert out.returncode == 0, out.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and xml.read_text().startswith("<")
+
+
+@pytest.mark.e2e
 @pytest.mark.parametrize(
     ("args", "names"),
     [
         (["maze", "--seed", "1"], "env"),
         (["jint", "--seed", "-1"], "--seed"),
         (["jint", "--seed", "1.5"], "--seed"),
-        (["jint", "--png", "{tmp}/missing/x.png"], "--png"),
+        (["jint", "--png", "/proc/missing/x.png"], "--png"),  # a folder that cannot be made
         (["jint", "--png", "/proc/x.png"], "--png"),
         (["jint", "--png", "{tmp}"], "--png"),
-        (["ring", "--png", "{tmp}/keep.png", "--mjcf", "{tmp}/no/x.xml"], "--mjcf"),
+        (["ring", "--png", "{tmp}/keep.png", "--mjcf", "{tmp}/keep.png/x.xml"], "--mjcf"),
     ],
 )
 def test_cli_bad_input(tmp_path, args, names) -> None:
