@@ -212,17 +212,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     from lsp_aig_mj import warmup
 
-    with signals_deferred():  # torch loads below: a signal is honoured after it
-        compiling = warmup.start()  # on a cold cache, in child processes while this goes on
+    compiling = None
     try:
-        try:
-            with signals_deferred():
-                scenario, planner, seeds, out = validate(args)
-        except ConfigError as err:
-            return bad_input(err)
+        with signals_deferred():  # torch loads here: a signal is honoured after it
+            compiling = warmup.start()  # a cold cache compiles in child processes meanwhile
+            scenario, planner, seeds, out = validate(args)
         if compiling is not None:
             compiling.wait()
         return run_trials(args, scenario, planner, seeds, out)
+    except ConfigError as err:
+        return bad_input(err)
     finally:
         if compiling is not None:
             compiling.stop()
