@@ -37,7 +37,7 @@ controller:
   desired_speed_mps: 0.8
   goal_tolerance_m: 0.6
 limits:
-  max_sim_time_s: 1200
+  max_sim_time_s: 2400  # Naive walks most of the ring and many rooms (experiments/ring_offices)
 logging:
   enabled: true
   map_rate_hz: 1.0

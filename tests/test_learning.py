@@ -489,7 +489,7 @@ def test_manifest_covers_a_dataset_grown_in_two_runs(dataset, tmp_path) -> None:
 @pytest.mark.e2e
 def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
     """``naive_trial_prob: 1``: the naive planner alone drives, so on a Ring-Office map whose
-    naive robot takes the cut half it stands at the cut, metres from the goal and ~60 m
+    naive robot takes the cut half it stands at the cut, metres from the goal and 60 m
     or more from it by the known map; the switching robot of the default (the known
     planner turns it back within seconds) never gets there."""
     from lsp_aig_mj.config import load_scenario
@@ -518,5 +518,5 @@ def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
 
     switching, summary = at_the_cut(0.0)
     assert summary["success"] and not switching
-    naive, summary = at_the_cut(1.0)
-    assert summary["success"] and naive
+    naive, _ = at_the_cut(1.0)  # it walks on past the datagen's 600 s: only the cut counts
+    assert naive

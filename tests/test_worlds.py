@@ -29,7 +29,7 @@ SEEDS = range(50)
 """The property sweeps generate 50 worlds per environment: marked e2e with the CLI runs."""
 GENERATED = tuple(name for name, kind in WORLDS.items() if not kind.required_params)
 """The procedural worlds (built from a seed alone): every property sweep below runs on each."""
-SHAPES = {"jint": (100, 110), "ring": (140, 190), "parallel": (200, 210)}
+SHAPES = {"jint": (100, 110), "ring": (190, 256), "parallel": (200, 210)}
 """The sizes the paper gives (a world not named here only keeps one size over its seeds)."""
 REPO = Path(__file__).resolve().parents[1]
 
@@ -98,9 +98,9 @@ def test_rooms_are_floor_of_their_class_and_reachable(worlds, env) -> None:
             cells = w.semantic[room.row0 : room.row1, room.col0 : room.col1]
             free = ~w.occupancy[room.row0 : room.row1, room.col0 : room.col1]
             assert (cells[free] == room.semantic).all(), room
-            # Inside a room stand only the Ring-Office's screen walls (one line) and the
-            # Parallel-Hallway's view blocks (the middle of a red room; see below).
-            if env == "parallel" and room.kind in ("dead_end", "passage"):
+            # Inside a room stand only the view blocks of the Parallel-Hallway's red
+            # rooms and of the Ring-Office's dead ends (the middle of the room).
+            if env in ("parallel", "ring") and room.kind in ("dead_end", "passage"):
                 assert 0.5 < free.mean() < 0.9, room
             else:
                 assert free.mean() > 0.85 if room.kind == "dead_end" else free.all(), room
@@ -326,9 +326,9 @@ def test_ring_three_way_start_and_cue(worlds) -> None:
 
 
 @pytest.mark.e2e
-def test_ring_rooms_are_screened_from_the_hallways(worlds) -> None:
+def test_ring_rooms_are_blocked_from_the_hallways(worlds) -> None:
     """Walking the hallways' centre lines shows no more than part of each dead-end room:
-    the screen hides the rest, which is what lures an optimistic planner inside."""
+    the view block hides the rest, which is what lures an optimistic planner inside."""
     range_cells = LIDAR_RANGE_M / grid.RESOLUTION_M
     for w in worlds["ring"][:2]:
         origins = []

@@ -1,39 +1,56 @@
-"""Ring-Office: a broken ring of hallways lined with dead-end rooms, a cue down a side spur.
+"""Ring-Office: a large broken ring of hallways flanked by blocked dead-end rooms, a cue
+down a side spur.
 
 The lab's Ring-Office is not public; this is our design from the paper's
-description. Grid 140 x 190 cells (rows x cols, 0.4 m; sketched with +y up,
-as pictures show it); hallways 11 cells wide::
+description (LSP-AIG, Sec. V-B: "much larger than the J-Intersection", "many
+dead-end rooms that flank the hallways", which the non-learned baseline "runs
+into") and the lab's generators (RAIL-group/RAIL-group-software,
+modules/environments/environments/office.py ``gen_map_ring``: a hallway round a
+block, offices with one door along it; office2.py: rooms of 20 x 25-35 cells with
+one door; parallel.py here: blocked rooms). Grid 190 x 256 cells (rows x cols,
+0.4 m; sketched with +y up, as pictures show it); hallways 11 cells wide::
 
-      rooms  rooms  rooms  rooms  rooms  rooms
-    r +--------------------X-G------------------+ r     X: cut, G: goal
-    o |  rooms  rooms  rooms   rooms  rooms     | o     (or G in the room
-    o | r                                     r | o      above the cut)
-    m | o            solid core               o | m
-    s | o                                     o | s     left / right halves
-      |  rooms  rooms  rooms   rooms  rooms     |       of the ring: red
-      +------------------S----------------------+       and blue floor
-       rooms  rooms      | +--------+   rooms
-                         +-+  cue   |                   cue: goal colour
-                           +--------+
+       [##]   [##]   [##]   [##]   [##]   [##]           [##]: a dead-end room, 20
+    +-------------------------X-G---------------------+        cells deep, round
+ [#]|   [##]   [##]   [##]       [##]   [##]   [##]   |[#]     its view block
+ [#]| [#]                                         [#] |[#]   X: cut, G: goal (or
+ [#]| [#]        unknown core (solid, never        [#] |[#]      G in the room
+ [#]| [#]        seen: it looks like a way          [#] |[#]      above the cut)
+ [#]| [#]        through to the goal)              [#] |[#]   left / right halves
+ [#]|   [##]   [##]                [##]   [##]        |[#]      of the ring: red
+    +-----------------------S-------------------------+         and blue floor
+       [##]   [##]          | +--------+  [##]   [##]
+                            +-+  cue   |                     cue: goal colour
+                              +--------+
 
-- A rectangular ring of hallways, symmetric about the start column, 121-145
-  cells wide and 66-84 cells tall at random. Every side is flanked on both sides
-  (outside and toward the core) by dead-end rooms, 16 cells deep and 14-22
-  wide, each with one 6-cell door; 21-34 rooms in all. Rooms are plain
+- A rectangular ring of hallways, symmetric about the start column, 189-209
+  cells wide and 128-142 tall at random (shortest path 113-128 m over the
+  design seeds, 1.7x J-Intersection's). Every side is flanked on both sides
+  (outside, and toward the core) by dead-end rooms 20 cells deep and 24-32
+  wide, each with one 6-cell door; about 30 rooms in all. Rooms are plain
   HALLWAY floor; only hallways carry colour.
+- Every dead-end room is a 7-cell ring round a solid view block (the lab's
+  ``add_blocks``, as Parallel-Hallway's rooms), and its door faces the block.
+  From the hallway the robot sees the block and the strip in front of it; the
+  room's far half stays hidden, and behind it lies the unknown core (or the
+  unknown outside), so to an optimistic planner a room on the goal's side of a
+  hallway looks like a short cut until it walks in and round the block. This is
+  what Naive pays for and a learned planner avoids (experiments/ring_offices).
 - The robot starts at the centre of the three-way intersection in the middle of
   the bottom side: left, right, and a short spur down. The left and right halves
   of the ring are the two candidate hallways; the goal side (50/50) gets the
   goal colour (red or blue, 50/50), the other side the other colour.
 - The ring is cut by a 2-cell wall near the top middle, on the wrong side of the
-  goal, so the wrong hallway is a dead end as long as the whole route (150-215
-  cells each way). The goal is in the top hallway next to the cut or in the room
-  just above it (50/50), at a column offset drawn independently of the goal side.
+  goal, so the wrong hallway is a dead end as long as the whole route. The goal
+  is in the top hallway next to the cut or in the room just above it (50/50, in
+  front of that room's block), at a column offset drawn independently of the
+  goal side.
 - The spur runs down 7-12 cells and turns left or right into a leg: 7 cells of
   plain floor (the part the start can see past the spur's corner), then 10-14
   cells whose floor (the ``cue_region``) shows the goal colour. The spur's side
   wall hides the cue from the start (checked by ray cast at lidar range);
-  seeing it costs a detour of about 40-50 cells down the spur and back.
+  seeing it costs a detour of about 40-50 cells down the spur and back. No room
+  door opens within 12 columns of the start.
 """
 
 from __future__ import annotations
@@ -51,15 +68,20 @@ from lsp_aig_mj.worlds.checks import (
 from lsp_aig_mj.worlds.world import DEFAULT_INFLATION_M, Room, World, WorldGenerationError
 
 ENV = "ring"
-SHAPE_CELLS = (140, 190)
+SHAPE_CELLS = (190, 256)
 W = 11
 """Hallway width in cells (odd, so the start is the exact centre of the intersection)."""
 HALF = W // 2
-ROOM_DEEP_CELLS = 16
-ROOM_WIDTH_CELLS = (14, 22)
+HALF_WIDTH_CELLS = (94, 104)
+"""Half the ring's outer width, beside the start column (ring 189-209 cells wide)."""
+HEIGHT_CELLS = (128, 142)
+"""The ring's outer height, bottom hallway to top hallway included."""
+ROOM_DEEP_CELLS = 20
+ROOM_WIDTH_CELLS = (24, 32)
 DOOR_CELLS = 6
-SCREEN_GAP_CELLS = 6
-"""Gap between a room's screen wall and its back wall (the way round the screen)."""
+BLOCK_MARGIN_CELLS = 7
+"""Free ring kept round each room's view block (as Parallel-Hallway's rooms, after the
+lab's ``add_blocks``): a 20-deep room is a 7-cell ring round a 6-deep block."""
 LEG_LEAD_CELLS = 7
 """Plain floor between the spur and the cue: the spur's bottom corner shows this much of the leg."""
 INTERSECTION_CLEAR_CELLS = 12
@@ -75,11 +97,12 @@ def generate(
 
 def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
     d = ROOM_DEEP_CELLS
-    half_w = int(rng.integers(60, 73))
-    height = int(rng.integers(66, 85))
+    half_w = int(rng.integers(HALF_WIDTH_CELLS[0], HALF_WIDTH_CELLS[1] + 1))
+    height = int(rng.integers(HEIGHT_CELLS[0], HEIGHT_CELLS[1] + 1))
     spur = int(rng.integers(7, 13))
+    below = max(d + 1, spur + W)
     cs = int(rng.integers(d + 2 + half_w, SHAPE_CELLS[1] - d - 3 - half_w + 1))
-    top = int(rng.integers(d + 2, SHAPE_CELLS[0] - height - 2 * W - spur + 1))
+    top = int(rng.integers(d + 2, SHAPE_CELLS[0] - height - below - 2 + 1))
     bot = top + height - W
     left, right = cs - half_w, cs + half_w + 1
     goal_side = "left" if rng.random() < 0.5 else "right"
@@ -91,6 +114,7 @@ def _build(seed: int, rng: np.random.Generator, inflation_m: float) -> World:
     first = _ring_sides(canvas, top, bot, left, right, cs, colours)
     _inner_and_side_rooms(canvas, rng, top, bot, left, right, cs)
     cue, cue_side = _spur(canvas, rng, bot, left, right, cs, spur, goal_class)
+    _add_blocks(canvas)
     start_rc, goal_rc = canvas.flip_cell((bot + HALF, cs)), canvas.flip_cell(goal_rc)
     flip = canvas.flip_rows()
     cue, first = flip(cue), {side: flip(room) for side, room in first.items()}
@@ -133,44 +157,55 @@ def fill_spans(rng: np.random.Generator, lo: int, hi: int) -> list[tuple[int, in
         a = b + 1
 
 
+def fill_spans_down(rng: np.random.Generator, lo: int, hi: int) -> list[tuple[int, int]]:
+    """As :func:`fill_spans`, packed from ``hi`` down to ``lo`` (the mirror image)."""
+    return [(-b, -a) for a, b in fill_spans(rng, -hi, -lo)]
+
+
+def door_offset(rng: np.random.Generator, a: int, b: int, avoid=()) -> int | None:
+    """First cell of a door into the room spanning ``[a, b)``, in front of its view block
+    and clear of the intervals in ``avoid``; ``None`` when no place is left."""
+    m = BLOCK_MARGIN_CELLS
+    places = [
+        o
+        for o in range(a + m, b - m - DOOR_CELLS + 1)
+        if not any(o < y1 and x0 < o + DOOR_CELLS for x0, y1 in avoid)
+    ]
+    return int(places[int(rng.integers(0, len(places)))]) if places else None
+
+
 def _rooms_along(canvas, rng, spans, wall: int, direction: int, vertical: bool, avoid=()):
-    """Screened dead-end rooms on spans behind hallway wall line ``wall``, going ``direction``.
+    """Dead-end rooms on spans behind hallway wall line ``wall``, going ``direction``.
 
     ``vertical``: the wall is a column (rooms beside a left/right hallway). Each
-    room's door sits at one end of its span, and a screen wall runs from beside
-    the door to ``SCREEN_GAP_CELLS`` short of the back wall, so the hallway sees a
-    door-wide strip and the rest of the room stays hidden until the robot walks in
-    and round the screen (the lure an optimistic planner falls for). Doors stay
-    clear of the column (or row) intervals in ``avoid``; a room that cannot get a
-    door is left solid.
+    room's door faces its view block (:func:`_add_blocks`), so from the hallway the
+    robot sees the block and the strip in front of it while the room's far half, and
+    whether its back wall closes it, stays hidden until the robot walks round the
+    block: the lure an optimistic planner falls for. Doors stay clear of the column
+    (or row) intervals in ``avoid``; a room that cannot get a door is left solid.
     """
     near, far = (
         (wall + 1, wall + 1 + ROOM_DEEP_CELLS) if direction > 0 else (wall - ROOM_DEEP_CELLS, wall)
     )
-    screen_near, screen_far = (
-        (near, far - SCREEN_GAP_CELLS) if direction > 0 else (near + SCREEN_GAP_CELLS, far)
-    )
     for a, b in spans:
-        ends = [(a + 1, +1), (b - 1 - DOOR_CELLS, -1)]
-        if rng.random() < 0.5:
-            ends.reverse()
-        ends = [
-            (o, side)
-            for o, side in ends
-            if not any(o < y1 and x0 < o + DOOR_CELLS for x0, y1 in avoid)
-        ]
-        if not ends:
+        o = door_offset(rng, a, b, avoid)
+        if o is None:
             continue
-        o, side = ends[0]
-        screen = o + DOOR_CELLS + 1 if side > 0 else o - 2
         if vertical:
             canvas.room("dead_end", (a, near, b, far), HALLWAY)
             canvas.door((o, wall, o + DOOR_CELLS, wall + 1), HALLWAY)
-            canvas.wall((screen, screen_near, screen + 1, screen_far))
         else:
             canvas.room("dead_end", (near, a, far, b), HALLWAY)
             canvas.door((wall, o, wall + 1, o + DOOR_CELLS), HALLWAY)
-            canvas.wall((screen_near, screen, screen_far, screen + 1))
+
+
+def _add_blocks(canvas: Canvas) -> None:
+    """Fill the middle of every dead-end room with wall (the lab's ``add_blocks``:
+    "place blocks to obscure the view inside rooms")."""
+    m = BLOCK_MARGIN_CELLS
+    for room in canvas.rooms:
+        if room.kind == "dead_end":
+            canvas.wall((room.row0 + m, room.col0 + m, room.row1 - m, room.col1 - m))
 
 
 def _top_side(canvas, rng, top, left, right, cs, goal_side, colours):
@@ -196,17 +231,18 @@ def _goal_and_cut(canvas, rng, top, left, right, cs, goal_side):
         cut = (mark - 5, mark - 3) if goal_side == "right" else (mark + 4, mark + 6)
         above = fill_spans(rng, left, cut[0] - 1) + fill_spans(rng, cut[1] + 1, right)
         return goal_rc, cut, above
-    # goal in the room above the cut; the cut keeps the room's door on the goal side
+    # goal in the room above the cut, in front of its block; the cut keeps the door
+    # on the goal side
     width = int(rng.integers(ROOM_WIDTH_CELLS[0], ROOM_WIDTH_CELLS[1] + 1))
     a = cs + shift - width // 2
-    door = a + 1 + int(rng.integers(0, width - DOOR_CELLS - 1))
+    door = door_offset(rng, a, a + width)
     if goal_side == "right":
         cut = (door - 3, door - 1)
     else:
         cut = (door + DOOR_CELLS + 1, door + DOOR_CELLS + 3)
     canvas.room("dead_end", (top - 1 - ROOM_DEEP_CELLS, a, top - 1, a + width), HALLWAY)
     canvas.door((top - 1, door, top, door + DOOR_CELLS), HALLWAY)
-    goal_rc = (top - 1 - ROOM_DEEP_CELLS // 2, a + width // 2)
+    goal_rc = (top - 1 - (BLOCK_MARGIN_CELLS + 1) // 2, door + DOOR_CELLS // 2)
     above = fill_spans(rng, left, a - 1) + fill_spans(rng, a + width + 1, right)
     return goal_rc, cut, above
 
@@ -230,9 +266,14 @@ def _inner_and_side_rooms(canvas, rng, top, bot, left, right, cs) -> None:
     _rooms_along(canvas, rng, fill_spans(rng, *rows_in), left + W, +1, vertical=True)
     _rooms_along(canvas, rng, fill_spans(rng, *rows_in), right - W - 1, -1, vertical=True)
     _rooms_along(canvas, rng, fill_spans(rng, *rows_out), right, +1, vertical=True)
-    inner = fill_spans(rng, left + W + 1 + d + 1, right - W - 1 - d - 1)
-    clear = [(cs - INTERSECTION_CLEAR_CELLS, cs + INTERSECTION_CLEAR_CELLS + 1)]
-    _rooms_along(canvas, rng, inner, bot - 1, -1, vertical=False, avoid=clear)
+    # Packed outwards from the start on each side alike, so that neither branch has
+    # its first door nearer the start by construction (packing the row from its left
+    # end put the first door on the left in 23 of 30 design maps).
+    c0, c1 = cs - INTERSECTION_CLEAR_CELLS, cs + INTERSECTION_CLEAR_CELLS + 1
+    inner = fill_spans_down(rng, left + W + 1 + d + 1, c0) + fill_spans(
+        rng, c1, right - W - 1 - d - 1
+    )
+    _rooms_along(canvas, rng, inner, bot - 1, -1, vertical=False, avoid=[(c0, c1)])
 
 
 def _spur(canvas, rng, bot, left, right, cs, spur, goal_class):
