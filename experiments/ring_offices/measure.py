@@ -4,7 +4,7 @@ the dead-end rooms Naive walks into.
 ``python experiments/ring_offices/measure.py EVAL_OUT [--json]``
 
 ``EVAL_OUT`` is the ``--out`` folder of ``python -m lsp_aig_mj.eval
-experiments/ring_offices/ring_offices.yaml --planners known,naive ...`` run with logging
+scenarios/ring.yaml --planners known,naive ...`` run with logging
 on: the first branch is read from each trial's ``run.mcap`` trajectory, the rooms entered
 from its ``summary.json`` (the package's ``dead_ends_entered``). See README.md beside
 this file for the question, the commands and the measured answers.
@@ -18,7 +18,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
-import ring_offices  # beside this file: registers the world
 
 from lsp_aig_mj.logging.reader import read_run
 from lsp_aig_mj.worlds import World, generate
@@ -53,7 +52,7 @@ def trial_figures(trial_dir: Path, worlds: dict[int, World]) -> TrialFigures:
     s = json.loads((trial_dir / "summary.json").read_text())
     seed = int(s["seed"])
     if seed not in worlds:
-        worlds[seed] = generate(ring_offices.ENV, seed)
+        worlds[seed] = generate("ring", seed)
     branch = None
     mcap = trial_dir / "run.mcap"
     if mcap.exists():
