@@ -494,7 +494,7 @@ def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
     planner turns it back within seconds) never gets there."""
     from lsp_aig_mj.config import load_scenario
     from lsp_aig_mj.learning.voi import KnownGoalCost
-    from lsp_aig_mj.trial import TrialSpec, run_trial
+    from lsp_aig_mj.trial import StopRequest, TrialSpec, run_trial
     from lsp_aig_mj.worlds import generate
 
     world = generate("ring", 1)
@@ -507,16 +507,18 @@ def test_datagen_naive_trials_walk_the_cut_half_to_its_end(tmp_path) -> None:
         ))
         planner = datagen.mixed_planner(sc, world, 1)
         near: list[float] = []
+        stop = StopRequest()
 
         def on_replan(t, pmap, pose, plan) -> None:
             if np.hypot(*(pose.xy - goal)) < 12.0 and cost.goal_distance_m(pose.xy) > 60.0:
                 near.append(t)
+                stop.set()  # at the cut: what the test asks, and the trial need not go on
 
         spec = TrialSpec(sc, "datagen", 1, tmp_path / str(naive_trial_prob), mode="kinematic")
-        summary = run_trial(spec, planner=planner, observers=[OnPlan(on_replan)])
+        summary = run_trial(spec, planner=planner, observers=[OnPlan(on_replan)], stop=stop)
         return bool(near), summary
 
     switching, summary = at_the_cut(0.0)
     assert summary["success"] and not switching
-    naive, _ = at_the_cut(1.0)  # it walks on past the datagen's 600 s: only the cut counts
+    naive, _ = at_the_cut(1.0)
     assert naive
