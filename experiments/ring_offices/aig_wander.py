@@ -1,6 +1,6 @@
 """Why LSP-AIG takes the wrong half of the Ring-Office after reading the cue.
 
-``python experiments/ring_offices/aig_wander.py SEED [SEED ...] [--until S]``
+``python experiments/ring_offices/aig_wander.py SEED [SEED ...] [--until S] [--keep-frontiers]``
 
 Runs LSP-AIG on ``scenarios/ring.yaml`` for ``--until`` seconds (physics, logging off;
 the cost of whole trials is in the eval's ``results.csv``) and, at every replan, a
@@ -8,7 +8,8 @@ shadow LSP-GNN (the same LSP network, no V_I) on the same partial map. Prints, f
 change of choice, where the robot is, the half (``l``/``r`` of
 the start) each planner's chosen subgoal lies in, and the five best frontiers of LSP-AIG's
 search by Q: half, P_S, R_E, V_I, Q. A frontier the stuck supervisor set aside after a
-recovery is missing from LSP-AIG's list but not from the shadow's.
+recovery is missing from LSP-AIG's list but not from the shadow's; ``--keep-frontiers``
+ignores the supervisor's set-aside (the recovery manoeuvre still runs), one cause at a time.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ class ShadowGnn(TrialObserver):
         self.rows: list[dict] = []
 
     def on_plan(self, state, time_s, pose, plan, replan_ms) -> None:
-        if time_s > self.until_s:
+        if 0 < self.until_s < time_s:
             state.stop.set()  # the trial ends as interrupted at its next tick
             return
         if self.gnn is None:
@@ -56,15 +57,21 @@ class ShadowGnn(TrialObserver):
         })
 
 
-def report(seed: int, until_s: float) -> None:
+def report(seed: int, until_s: float, keep_frontiers: bool) -> None:
     sc = load_scenario(SCENARIO, ["logging.enabled=false"])
+    world = generate("ring", seed)
+    planner = planner_class("lsp_aig").from_scenario(sc, world)
+    if keep_frontiers:
+        planner.set_aside = lambda frontier_ids: None
     shadow = ShadowGnn(sc, until_s)
     with tempfile.TemporaryDirectory() as tmp:
-        summary = run_trial(TrialSpec(sc, "lsp_aig", seed, Path(tmp)), observers=[shadow])
-    start_x = generate("ring", seed).start_xy_m[0]
+        summary = run_trial(TrialSpec(sc, "lsp_aig", seed, Path(tmp)), planner=planner,
+                            observers=[shadow])
+    start_x = world.start_xy_m[0]
     half = lambda xy: "-" if xy is None else ("l" if xy[0] < start_x else "r")  # noqa: E731
-    print(f"seed {seed}: cue seen at {summary['cue_seen_s']} s; in the first {until_s:.0f} s "
-          f"{summary['recoveries']} recoveries, {summary['dead_ends_entered']} dead ends")
+    print(f"seed {seed}: cue seen at {summary['cue_seen_s']} s; {summary['termination']} at "
+          f"{summary['sim_time_s']:.0f} s, {summary['cost_m']:.1f} m, {summary['recoveries']} "
+          f"recoveries, {summary['dead_ends_entered']} dead ends")
     last = None
     for row in shadow.rows:
         key = (None if row["aig"] is None else tuple(row["aig"]), half(row["gnn"]))
@@ -81,10 +88,13 @@ def report(seed: int, until_s: float) -> None:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("seeds", type=int, nargs="+")
-    p.add_argument("--until", type=float, default=60.0, help="seconds of the trial to print")
+    p.add_argument("--until", type=float, default=60.0,
+                   help="seconds of the trial to run and print (0: the whole trial)")
+    p.add_argument("--keep-frontiers", action="store_true",
+                   help="ignore the stuck supervisor's set-aside")
     args = p.parse_args()
     for seed in args.seeds:
-        report(seed, args.until)
+        report(seed, args.until, args.keep_frontiers)
 
 
 if __name__ == "__main__":
