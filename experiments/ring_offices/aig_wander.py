@@ -32,19 +32,15 @@ SCENARIO = Path(__file__).resolve().parents[2] / "scenarios" / "ring.yaml"
 class ShadowGnn(TrialObserver):
     """Records each replan of the trial's planner beside a shadow LSP-GNN's choice."""
 
-    def __init__(self, scenario, until_s: float):
-        self.scenario = scenario
+    def __init__(self, gnn, until_s: float):
+        self.gnn = gnn
         self.until_s = until_s
-        self.gnn = None
         self.rows: list[dict] = []
 
     def on_plan(self, state, time_s, pose, plan, replan_ms) -> None:
         if 0 < self.until_s < time_s:
             state.stop.set()  # the trial ends as interrupted at its next tick
             return
-        if self.gnn is None:
-            self.gnn = planner_class("lsp_gnn").from_scenario(self.scenario, state.world)
-            self.gnn.reset()
         shadow = self.gnn.plan(state.partial_map, np.array([pose.x_m, pose.y_m]),
                                state.goal_xy_m)
         where = {f.id: f.subgoal_xy_m for f in plan.frontiers}
@@ -63,7 +59,9 @@ def report(seed: int, until_s: float, keep_frontiers: bool) -> None:
     planner = planner_class("lsp_aig").from_scenario(sc, world)
     if keep_frontiers:
         planner.set_aside = lambda frontier_ids: None
-    shadow = ShadowGnn(sc, until_s)
+    gnn = planner_class("lsp_gnn").from_scenario(sc, world)
+    gnn.reset()
+    shadow = ShadowGnn(gnn, until_s)
     with tempfile.TemporaryDirectory() as tmp:
         summary = run_trial(TrialSpec(sc, "lsp_aig", seed, Path(tmp)), planner=planner,
                             observers=[shadow])
